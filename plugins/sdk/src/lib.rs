@@ -1,0 +1,28 @@
+//! Types and traits shared by the mission engine (`planner`) and its plugins.
+//!
+//! Everything a plugin and the engine exchange is defined here, in the units and frames of the
+//! project's conventions: the plate frame and its named edges ([`frames`]), poses ([`pose`]), what
+//! a localizer reports ([`estimate`]), what the engine asks a leg to do ([`leg`]), the camera
+//! model a frame source hands over ([`camera`]), the plugin traits ([`localization`]) and the
+//! errors a plugin returns ([`error`]).
+//!
+//! Numbers are SI inside (metres, radians, seconds); the serialised forms of these types use
+//! millimetres and degrees with the unit in the field name, as files and people expect.
+#![deny(missing_docs)]
+
+pub mod camera;
+pub mod error;
+pub mod estimate;
+pub mod frames;
+pub mod leg;
+pub mod localization;
+pub mod math;
+pub mod pose;
+
+pub use camera::{CameraMount, DepthFrame, Intrinsics};
+pub use error::PluginError;
+pub use estimate::{EdgeEstimate, EstimateQuality, Localization, Refusal};
+pub use frames::{EdgeSide, PlateEdge, Travel};
+pub use leg::{Guidance, LegDescription, LegKind, StopCondition};
+pub use localization::{LocalizationContext, Localizer};
+pub use pose::Pose2;

@@ -1,0 +1,36 @@
+//! The localization plugin trait: one depth frame and its context in, an estimate or a refusal out.
+
+use crate::camera::{CameraMount, DepthFrame};
+use crate::error::PluginError;
+use crate::estimate::{EdgeEstimate, Localization};
+use crate::frames::EdgeSide;
+use crate::math::Real;
+
+/// Everything a localizer knows about the frame beyond its pixels.
+#[derive(Debug, Clone, Copy)]
+pub struct LocalizationContext<'a> {
+    /// Where the camera sits on the crawler (nominal; the true pitch and roll may differ).
+    pub mount: &'a CameraMount,
+    /// Plate thickness, metres: the floor is this far below the plate top.
+    pub plate_thickness: Real,
+    /// Which side of the crawler the followed edge is on.
+    pub edge_side: EdgeSide,
+    /// Where to start the parallel-edge raster along crawler x, metres, if the leg says.
+    pub raster_start: Option<Real>,
+    /// The previous accepted estimate, if any.
+    pub previous: Option<&'a EdgeEstimate>,
+}
+
+/// A localization back end: from one depth frame, where is the crawler relative to the edges?
+pub trait Localizer {
+    /// The plugin's name as missions refer to it.
+    fn name(&self) -> &str;
+
+    /// Localizes one frame. An `Err` is a fault of the plugin itself (the run stops safely); a
+    /// frame that cannot be trusted is `Ok(Localization::Refused(..))`.
+    fn localize(
+        &mut self,
+        frame: &DepthFrame<'_>,
+        context: &LocalizationContext<'_>,
+    ) -> Result<Localization, PluginError>;
+}
