@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=mission.schema.json
 # Receipt inspection of the paper's 2 × 1 m, 12 mm carbon-steel plate (Gilmour et al., Fig. 1
 # and Fig. 3): three line scans along the length at quarter widths, an edge line 50 mm in from
 # each long edge, and spot gauges where the lines cross the quarter lengths.

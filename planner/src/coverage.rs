@@ -54,7 +54,12 @@ pub fn union_area(rects: &[Rect]) -> Real {
         spans.clear();
         // Rectangles starting after `mid` cannot cover the strip; the sort bounds the scan.
         let end = by_x0.partition_point(|r| r.x0 <= mid);
-        spans.extend(by_x0[..end].iter().filter(|r| r.x1 >= mid).map(|r| (r.y0, r.y1)));
+        spans.extend(
+            by_x0[..end]
+                .iter()
+                .filter(|r| r.x1 >= mid)
+                .map(|r| (r.y0, r.y1)),
+        );
         spans.sort_by(|p, q| p.0.total_cmp(&q.0));
         let mut covered = 0.0;
         let mut cur: Option<(Real, Real)> = None;
@@ -111,9 +116,15 @@ pub fn measure(strips: &[Rect], length: Real, width: Real, band: Real) -> Covera
         .map(|&edge| {
             let b = match edge {
                 PlateEdge::South => Rect { y1: band, ..plate },
-                PlateEdge::North => Rect { y0: width - band, ..plate },
+                PlateEdge::North => Rect {
+                    y0: width - band,
+                    ..plate
+                },
                 PlateEdge::West => Rect { x1: band, ..plate },
-                PlateEdge::East => Rect { x0: length - band, ..plate },
+                PlateEdge::East => Rect {
+                    x0: length - band,
+                    ..plate
+                },
             };
             let inside: Vec<Rect> = clipped.iter().filter_map(|r| r.intersect(&b)).collect();
             BandCoverage {
@@ -146,7 +157,11 @@ mod tests {
 
     #[test]
     fn nested_and_disjoint() {
-        let a = union_area(&[r(0.0, 1.0, 0.0, 1.0), r(0.2, 0.4, 0.2, 0.4), r(2.0, 3.0, 0.0, 0.5)]);
+        let a = union_area(&[
+            r(0.0, 1.0, 0.0, 1.0),
+            r(0.2, 0.4, 0.2, 0.4),
+            r(2.0, 3.0, 0.0, 0.5),
+        ]);
         assert!((a - 1.5).abs() < 1e-12);
         assert_eq!(union_area(&[]), 0.0);
     }
@@ -157,8 +172,8 @@ mod tests {
         let c = measure(&[r(0.0, 2.0, 0.0375, 0.0625)], 2.0, 1.0, 0.1);
         assert!((c.bands[0].fraction - 0.25).abs() < 1e-12);
         assert_eq!(c.bands[2].fraction, 0.0);
-        // The west band (0.1 × 1) holds 0.1 × 0.025 of it.
-        assert!((c.bands[3].fraction - 0.0025).abs() < 1e-12);
+        // The west band (0.1 × 1 = 0.1 m²) holds 0.1 × 0.025 = 0.0025 m² of it.
+        assert!((c.bands[3].fraction - 0.025).abs() < 1e-12);
         assert!((c.plate - 0.025).abs() < 1e-12);
     }
 }

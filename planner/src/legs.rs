@@ -125,7 +125,9 @@ impl Flag {
                 edge,
                 clearance_mm,
                 min_mm,
-            } => format!("footprint {clearance_mm:.0} mm from the {edge} edge, less than the {min_mm:.0} mm safety minimum"),
+            } => format!(
+                "footprint {clearance_mm:.0} mm from the {edge} edge, less than the {min_mm:.0} mm safety minimum"
+            ),
             Flag::TooCloseToCorner {
                 edge,
                 distance_mm,
@@ -134,7 +136,9 @@ impl Flag {
                 "too close to a corner to stop and turn: {distance_mm:.0} mm from the {edge} edge, needs {needed_mm:.0} mm"
             ),
             Flag::TooShort { covered_mm } => {
-                format!("too short: only {covered_mm:.0} mm of the line lies between the stop points")
+                format!(
+                    "too short: only {covered_mm:.0} mm of the line lies between the stop points"
+                )
             }
         }
     }
@@ -211,7 +215,11 @@ pub fn direction(t: Travel) -> Real {
 
 /// Plate-frame point of (along, cross) on a lane travelled in `t`.
 pub fn lane_point(t: Travel, along: Real, cross: Real) -> Point2 {
-    if t.along_x() { Point2::new(along, cross) } else { Point2::new(cross, along) }
+    if t.along_x() {
+        Point2::new(along, cross)
+    } else {
+        Point2::new(cross, along)
+    }
 }
 
 /// +1 when the crawler's left points towards increasing cross coordinate.
@@ -224,7 +232,11 @@ fn left_sign(t: Travel) -> Real {
 
 /// The edges at cross = 0 and cross = extent for travel `t`.
 pub fn side_edges(t: Travel) -> (PlateEdge, PlateEdge) {
-    if t.along_x() { (PlateEdge::South, PlateEdge::North) } else { (PlateEdge::West, PlateEdge::East) }
+    if t.along_x() {
+        (PlateEdge::South, PlateEdge::North)
+    } else {
+        (PlateEdge::West, PlateEdge::East)
+    }
 }
 
 /// Plans one line in one direction.
@@ -235,7 +247,11 @@ pub fn variant(m: &Mission, g: &Geometry, line: &ScanLine, travel: Travel) -> Va
     let dir = direction(travel);
     let ring_lo = g.ring.min(extent / 2.0);
     let ring_hi = (extent - g.ring).max(extent / 2.0);
-    let (start, end) = if dir > 0.0 { (ring_lo, ring_hi) } else { (ring_hi, ring_lo) };
+    let (start, end) = if dir > 0.0 {
+        (ring_lo, ring_hi)
+    } else {
+        (ring_hi, ring_lo)
+    };
     let probe_a = start.min(end) + m.probe.x * dir;
     let probe_b = start.max(end) + m.probe.x * dir;
     let covered = (probe_a.max(line.from), probe_b.min(line.to));
@@ -396,7 +412,10 @@ pub fn jobs(m: &Mission, g: &Geometry, layout: &Layout) -> Vec<Job> {
         };
         let both = [variant(m, g, &job.line, a), variant(m, g, &job.line, b)];
         let fewest = both.iter().map(|v| v.flags.len()).min().unwrap_or(0);
-        job.variants = both.into_iter().filter(|v| v.flags.len() == fewest).collect();
+        job.variants = both
+            .into_iter()
+            .filter(|v| v.flags.len() == fewest)
+            .collect();
     }
     jobs
 }

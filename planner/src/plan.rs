@@ -5,7 +5,7 @@ use crate::coverage::{self, Coverage, Rect};
 use crate::legs::{self, Flag, Geometry, Job, Variant};
 use crate::mission::model::Mission;
 use crate::pattern::{self, Axis, Layout, Zone};
-use crate::sequence::{self, Tour};
+use crate::sequence::{self, Leg, Tour};
 use crate::transit::{self, Ring};
 use planner_sdk::math::{Point2, Real};
 use planner_sdk::{Guidance, LegDescription, LegKind, StopCondition, Travel};
@@ -139,14 +139,20 @@ impl Problem {
             Problem::CoverageBelowMinimum {
                 achieved_percent,
                 required_percent,
-            } => format!("coverage {achieved_percent:.1} % is below the required {required_percent:.1} %"),
+            } => format!(
+                "coverage {achieved_percent:.1} % is below the required {required_percent:.1} %"
+            ),
             Problem::UnreachableGauges { gauges } => format!(
                 "{} gauge(s) cannot be reached by any leg: {}",
                 gauges.len(),
                 list(gauges.iter().cloned())
             ),
             Problem::InfeasibleLegs { legs } => {
-                format!("{} leg(s) cannot be driven: {}", legs.len(), list(legs.iter().map(|l| l.to_string())))
+                format!(
+                    "{} leg(s) cannot be driven: {}",
+                    legs.len(),
+                    list(legs.iter().map(|l| l.to_string()))
+                )
             }
         }
     }
@@ -227,7 +233,11 @@ pub fn plan(m: &Mission) -> Plan {
     let nominal = strips_of_lines(m, &layout);
     let pattern_coverage = coverage::measure(&nominal, m.plate.length, m.plate.width, band);
     let mut problems = Vec::new();
-    let bad: Vec<usize> = legs.iter().filter(|l| !l.flags.is_empty()).map(|l| l.number).collect();
+    let bad: Vec<usize> = legs
+        .iter()
+        .filter(|l| !l.flags.is_empty())
+        .map(|l| l.number)
+        .collect();
     if !bad.is_empty() {
         problems.push(Problem::InfeasibleLegs { legs: bad });
     }
@@ -237,9 +247,14 @@ pub fn plan(m: &Mission) -> Plan {
             reached[s.gauge] = true;
         }
     }
-    let unreachable: Vec<String> = (0..reached.len()).filter(|i| !reached[*i]).map(|i| format!("G{}", i + 1)).collect();
+    let unreachable: Vec<String> = (0..reached.len())
+        .filter(|i| !reached[*i])
+        .map(|i| format!("G{}", i + 1))
+        .collect();
     if !unreachable.is_empty() {
-        problems.push(Problem::UnreachableGauges { gauges: unreachable });
+        problems.push(Problem::UnreachableGauges {
+            gauges: unreachable,
+        });
     }
     if let Some(min) = m.pattern.min_coverage
         && coverage.plate < min - 1e-12
@@ -272,7 +287,7 @@ fn build_legs(
     layout: &Layout,
     jobs: &[Job],
     tour: &Tour,
-    walk: &dyn Fn(Option<(usize, usize)>, (usize, usize)) -> transit::Walk,
+    walk: &dyn Fn(Option<Leg>, Leg) -> transit::Walk,
 ) -> Vec<PlannedLeg> {
     let speed = m.control.set_speed;
     let mut out: Vec<PlannedLeg> = Vec::new();
@@ -281,9 +296,14 @@ fn build_legs(
     let push = |out: &mut Vec<PlannedLeg>, mut leg: PlannedLeg, heading: &mut Travel| {
         let turn = turn_deg(*heading, leg.travel);
         let pivot = turn.abs().to_radians() * (m.crawler.track_width / 2.0) / speed;
-        let settle = if turn != 0.0 { m.control.turn_settle } else { 0.0 };
+        let settle = if turn != 0.0 {
+            m.control.turn_settle
+        } else {
+            0.0
+        };
         leg.turn_before_deg = turn;
-        leg.duration = leg.length() / speed + pivot + settle + leg.gauges.len() as Real * m.probe.gauge_dwell;
+        leg.duration =
+            leg.length() / speed + pivot + settle + leg.gauges.len() as Real * m.probe.gauge_dwell;
         leg.number = out.len() + 1;
         *heading = leg.travel;
         out.push(leg);
@@ -292,7 +312,14 @@ fn build_legs(
         for run in walk(prev, (j, v)).runs() {
             let extent = m.plate.extent_along(run.travel);
             let behind = extent - transit::to_edge_ahead(run.travel, run.from, extent);
-            let (guidance, flag) = legs::guidance(m, g, run.travel, transit::cross(run.travel, run.from), run.length(), behind);
+            let (guidance, flag) = legs::guidance(
+                m,
+                g,
+                run.travel,
+                transit::cross(run.travel, run.from),
+                run.length(),
+                behind,
+            );
             let left = transit::to_edge_ahead(run.travel, run.to, extent);
             let stop = if left <= g.furthest_ahead {
                 StopCondition::EdgeAhead {
@@ -300,7 +327,9 @@ fn build_legs(
                     distance: left,
                 }
             } else {
-                StopCondition::Odometry { distance: run.length() }
+                StopCondition::Odometry {
+                    distance: run.length(),
+                }
             };
             let leg = PlannedLeg {
                 number: 0,
@@ -337,7 +366,8 @@ fn build_legs(
             duration: 0.0,
             probe_on: job.kind == LegKind::Scan,
             gauges: gauge_stops(m, layout, job, var),
-            covered: (job.kind == LegKind::Scan && var.covered.1 > var.covered.0).then_some(var.covered),
+            covered: (job.kind == LegKind::Scan && var.covered.1 > var.covered.0)
+                .then_some(var.covered),
             flags: var.flags.clone(),
         };
         push(&mut out, leg, &mut heading);
@@ -391,7 +421,11 @@ fn strips(m: &Mission, legs: &[PlannedLeg], layout: &Layout) -> Vec<Rect> {
 /// The strips of the pattern's lines scanned end to end, m.
 fn strips_of_lines(m: &Mission, layout: &Layout) -> Vec<Rect> {
     let half = m.probe.footprint_width / 2.0;
-    layout.lines.iter().map(|l| strip(l.axis, l.position, l.from, l.to, half)).collect()
+    layout
+        .lines
+        .iter()
+        .map(|l| strip(l.axis, l.position, l.from, l.to, half))
+        .collect()
 }
 
 fn strip(axis: Axis, position: Real, a: Real, b: Real, half: Real) -> Rect {
@@ -417,8 +451,16 @@ fn totals(legs: &[PlannedLeg]) -> Totals {
         scan_legs: count(LegKind::Scan),
         gauge_legs: count(LegKind::Gauge),
         transit_legs: count(LegKind::Transit),
-        scan_length: legs.iter().filter(|l| l.kind == LegKind::Scan).map(|l| l.length()).sum(),
-        transit_length: legs.iter().filter(|l| l.kind != LegKind::Scan).map(|l| l.length()).sum(),
+        scan_length: legs
+            .iter()
+            .filter(|l| l.kind == LegKind::Scan)
+            .map(|l| l.length())
+            .sum(),
+        transit_length: legs
+            .iter()
+            .filter(|l| l.kind != LegKind::Scan)
+            .map(|l| l.length())
+            .sum(),
         turns: legs.iter().filter(|l| l.turn_before_deg != 0.0).count(),
         gauges: legs.iter().map(|l| l.gauges.len()).sum(),
         duration: legs.iter().map(|l| l.duration).sum(),

@@ -19,6 +19,12 @@ const SPARSE_KEEP: usize = 24;
 /// Improvement passes at most.
 const MAX_PASSES: usize = 30;
 
+/// A line driven in one of its directions: (line index, direction index).
+pub type Leg = (usize, usize);
+
+/// Prices the transit from the start (`None`) or a leg's exit to another leg's entry, s.
+pub type CostFn<'a> = dyn Fn(Option<Leg>, Leg) -> Real + 'a;
+
 /// A node of the sequencing graph.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum End {
@@ -70,7 +76,7 @@ pub struct Sequencing {
 /// Transit costs, from the start (row 0) or an exit to an entry.
 struct Costs<'a> {
     first: Vec<usize>,
-    cost: &'a dyn Fn(Option<(usize, usize)>, (usize, usize)) -> Real,
+    cost: &'a CostFn<'a>,
     dense: Option<Vec<Real>>,
     cols: usize,
 }
@@ -102,10 +108,7 @@ impl Costs<'_> {
 }
 
 /// Builds the sequencing graph. On large problems each exit keeps only its cheapest transits.
-pub fn graph(
-    variants: &[usize],
-    cost: &dyn Fn(Option<(usize, usize)>, (usize, usize)) -> Real,
-) -> DiGraph<End, Arc> {
+pub fn graph(variants: &[usize], cost: &CostFn<'_>) -> DiGraph<End, Arc> {
     let mut g = DiGraph::new();
     let start = g.add_node(End::Start);
     let mut entries = Vec::new();
@@ -120,23 +123,24 @@ pub fn graph(
         }
     }
     let sparse = variants.len() > DENSE_LIMIT;
-    let add_transits = |g: &mut DiGraph<End, Arc>, from: NodeIndex, origin: Option<(usize, usize)>| {
-        let mut arcs: Vec<(Real, NodeIndex)> = entries
-            .iter()
-            .filter(|(_, job, _)| origin.is_none_or(|(j, _)| j != *job))
-            .map(|&(to, job, variant)| (cost(origin, (job, variant)), to))
-            .collect();
-        if sparse {
-            let keep = SPARSE_KEEP.min(arcs.len());
-            if keep > 0 && keep < arcs.len() {
-                arcs.select_nth_unstable_by(keep - 1, |a, b| a.0.total_cmp(&b.0));
-                arcs.truncate(keep);
+    let add_transits =
+        |g: &mut DiGraph<End, Arc>, from: NodeIndex, origin: Option<(usize, usize)>| {
+            let mut arcs: Vec<(Real, NodeIndex)> = entries
+                .iter()
+                .filter(|(_, job, _)| origin.is_none_or(|(j, _)| j != *job))
+                .map(|&(to, job, variant)| (cost(origin, (job, variant)), to))
+                .collect();
+            if sparse {
+                let keep = SPARSE_KEEP.min(arcs.len());
+                if keep > 0 && keep < arcs.len() {
+                    arcs.select_nth_unstable_by(keep - 1, |a, b| a.0.total_cmp(&b.0));
+                    arcs.truncate(keep);
+                }
             }
-        }
-        for (c, to) in arcs {
-            g.add_edge(from, to, Arc::Transit(c));
-        }
-    };
+            for (c, to) in arcs {
+                g.add_edge(from, to, Arc::Transit(c));
+            }
+        };
     add_transits(&mut g, start, None);
     for &(b, job, variant) in &exits {
         add_transits(&mut g, b, Some((job, variant)));
@@ -146,7 +150,7 @@ pub fn graph(
 
 /// Orders the lines. `variants[j]` is how many directions line j may be driven in;
 /// `cost(from, to)` prices the transit from the start (`None`) or an exit to an entry.
-pub fn sequence(variants: &[usize], cost: &dyn Fn(Option<(usize, usize)>, (usize, usize)) -> Real) -> Sequencing {
+pub fn sequence(variants: &[usize], cost: &CostFn<'_>) -> Sequencing {
     let g = graph(variants, cost);
     let mut first = Vec::with_capacity(variants.len());
     let mut cols = 0;
@@ -169,7 +173,9 @@ pub fn sequence(variants: &[usize], cost: &dyn Fn(Option<(usize, usize)>, (usize
             End::Entry { .. } => None,
         };
         for e in g.edge_references() {
-            if let (Arc::Transit(c), Some(row), End::Entry { job, variant }) = (*e.weight(), row_of(e.source()), g[e.target()]) {
+            if let (Arc::Transit(c), Some(row), End::Entry { job, variant }) =
+                (*e.weight(), row_of(e.source()), g[e.target()])
+            {
                 d[row * cols + costs.slot(job, variant)] = c;
             }
         }
@@ -177,7 +183,11 @@ pub fn sequence(variants: &[usize], cost: &dyn Fn(Option<(usize, usize)>, (usize
     }
     let baseline = baseline(variants, &costs);
     let nn = nearest_neighbour(&g, variants, &costs);
-    let mut best = if nn.cost < baseline.cost - 1e-9 { nn } else { baseline.clone() };
+    let mut best = if nn.cost < baseline.cost - 1e-9 {
+        nn
+    } else {
+        baseline.clone()
+    };
     if costs.dense.is_some() {
         improve(&mut best, variants, &costs);
     }
@@ -192,7 +202,11 @@ fn baseline(variants: &[usize], costs: &Costs<'_>) -> Tour {
     let mut prev = None;
     for (job, &n) in variants.iter().enumerate() {
         let v = (0..n)
-            .min_by(|&a, &b| costs.get(prev, (job, a)).total_cmp(&costs.get(prev, (job, b))))
+            .min_by(|&a, &b| {
+                costs
+                    .get(prev, (job, a))
+                    .total_cmp(&costs.get(prev, (job, b)))
+            })
             .unwrap_or(0);
         order.push((job, v));
         prev = Some((job, v));
@@ -212,7 +226,9 @@ fn nearest_neighbour(g: &DiGraph<End, Arc>, variants: &[usize], costs: &Costs<'_
         for e in g.edges(at) {
             if let (Arc::Transit(c), End::Entry { job, variant }) = (*e.weight(), g[e.target()])
                 && !done[job]
-                && best.is_none_or(|(bc, (bj, bv), _)| c < bc || (c == bc && (job, variant) < (bj, bv)))
+                && best.is_none_or(|(bc, (bj, bv), _)| {
+                    c < bc || (c == bc && (job, variant) < (bj, bv))
+                })
             {
                 best = Some((c, (job, variant), e.target()));
             }
@@ -228,7 +244,13 @@ fn nearest_neighbour(g: &DiGraph<End, Arc>, variants: &[usize], costs: &Costs<'_
                     .expect("a line is left");
                 let entry = g
                     .node_indices()
-                    .find(|n| g[*n] == End::Entry { job: leg.0, variant: leg.1 })
+                    .find(|n| {
+                        g[*n]
+                            == End::Entry {
+                                job: leg.0,
+                                variant: leg.1,
+                            }
+                    })
                     .expect("every variant has an entry node");
                 (leg, entry)
             }
@@ -260,9 +282,18 @@ fn improve(t: &mut Tour, variants: &[usize], costs: &Costs<'_>) {
         for i in 0..n {
             let (job, v0) = t.order[i];
             let removed_gain = {
-                let before = link(&t.order, i) + if i + 1 < n { link(&t.order, i + 1) } else { 0.0 };
+                let before = link(&t.order, i)
+                    + if i + 1 < n {
+                        link(&t.order, i + 1)
+                    } else {
+                        0.0
+                    };
                 let prev = if i == 0 { None } else { Some(t.order[i - 1]) };
-                let after = if i + 1 < n { costs.get(prev, t.order[i + 1]) } else { 0.0 };
+                let after = if i + 1 < n {
+                    costs.get(prev, t.order[i + 1])
+                } else {
+                    0.0
+                };
                 before - after
             };
             let mut rest = t.order.clone();
@@ -303,7 +334,9 @@ mod tests {
 
     /// Lines on a 1-D track at the given positions, each driven left-to-right (0) or back (1);
     /// the transit is the distance between the previous exit and the next entry.
-    fn line_costs(pos: &'static [(Real, Real)]) -> impl Fn(Option<(usize, usize)>, (usize, usize)) -> Real {
+    fn line_costs(
+        pos: &'static [(Real, Real)],
+    ) -> impl Fn(Option<(usize, usize)>, (usize, usize)) -> Real {
         move |from, to| {
             let exit = from.map_or(0.0, |(j, v)| if v == 0 { pos[j].1 } else { pos[j].0 });
             let entry = if to.1 == 0 { pos[to.0].0 } else { pos[to.0].1 };
@@ -313,7 +346,8 @@ mod tests {
 
     #[test]
     fn every_line_is_driven_exactly_once() {
-        static POS: [(Real, Real); 5] = [(0.0, 1.0), (5.0, 6.0), (2.0, 3.0), (9.0, 10.0), (1.0, 2.0)];
+        static POS: [(Real, Real); 5] =
+            [(0.0, 1.0), (5.0, 6.0), (2.0, 3.0), (9.0, 10.0), (1.0, 2.0)];
         let c = line_costs(&POS);
         let s = sequence(&[2; 5], &c);
         let mut seen: Vec<usize> = s.optimized.order.iter().map(|l| l.0).collect();
@@ -330,6 +364,9 @@ mod tests {
         let s = sequence(&[2; 4], &c);
         assert!(s.baseline.cost > 1.0);
         assert!(s.optimized.cost < 1e-9, "{:?}", s.optimized);
-        assert_eq!(s.optimized.order.iter().map(|l| l.0).collect::<Vec<_>>(), vec![0, 2, 3, 1]);
+        assert_eq!(
+            s.optimized.order.iter().map(|l| l.0).collect::<Vec<_>>(),
+            vec![0, 2, 3, 1]
+        );
     }
 }

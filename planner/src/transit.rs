@@ -26,8 +26,16 @@ pub struct Ring {
 impl Ring {
     /// The ring at `inset` on a `length` × `width` plate (a line or point on a narrow plate).
     pub fn new(length: Real, width: Real, inset: Real) -> Ring {
-        let (x0, x1) = if 2.0 * inset <= length { (inset, length - inset) } else { (length / 2.0, length / 2.0) };
-        let (y0, y1) = if 2.0 * inset <= width { (inset, width - inset) } else { (width / 2.0, width / 2.0) };
+        let (x0, x1) = if 2.0 * inset <= length {
+            (inset, length - inset)
+        } else {
+            (length / 2.0, length / 2.0)
+        };
+        let (y0, y1) = if 2.0 * inset <= width {
+            (inset, width - inset)
+        } else {
+            (width / 2.0, width / 2.0)
+        };
         Ring { x0, x1, y0, y1 }
     }
 
@@ -120,7 +128,11 @@ impl Walk {
 fn travel_of(from: Point2, to: Point2) -> Travel {
     let d = to - from;
     if d.x.abs() >= d.y.abs() {
-        if d.x >= 0.0 { Travel::East } else { Travel::West }
+        if d.x >= 0.0 {
+            Travel::East
+        } else {
+            Travel::West
+        }
     } else if d.y >= 0.0 {
         Travel::North
     } else {
@@ -202,7 +214,11 @@ pub fn walk(ring: &Ring, p: Point2, from: Travel, q: Point2, to: Travel, turn_co
         let mut passed: [(Real, Point2); 4] = [(0.0, p1); 4];
         let mut k = 0;
         for &(t, c) in &corners {
-            let d = if ccw { (t - t1).rem_euclid(per.max(1e-12)) } else { (t1 - t).rem_euclid(per.max(1e-12)) };
+            let d = if ccw {
+                (t - t1).rem_euclid(per.max(1e-12))
+            } else {
+                (t1 - t).rem_euclid(per.max(1e-12))
+            };
             if d > 1e-9 && d < span - 1e-9 {
                 passed[k] = (d, c);
                 k += 1;
@@ -235,7 +251,11 @@ pub fn walk(ring: &Ring, p: Point2, from: Travel, q: Point2, to: Travel, turn_co
     };
     let a = build(true);
     let b = build(false);
-    if b.cost(turn_cost) < a.cost(turn_cost) - 1e-9 { b } else { a }
+    if b.cost(turn_cost) < a.cost(turn_cost) - 1e-9 {
+        b
+    } else {
+        a
+    }
 }
 
 /// Along-track coordinate of `p` for travel `t`.
@@ -250,7 +270,11 @@ pub fn cross(t: Travel, p: Point2) -> Real {
 
 /// Distance left to the edge ahead from `p` travelling `t` on a plate of `extent` along it.
 pub fn to_edge_ahead(t: Travel, p: Point2, extent: Real) -> Real {
-    if direction(t) > 0.0 { extent - along(t, p) } else { along(t, p) }
+    if direction(t) > 0.0 {
+        extent - along(t, p)
+    } else {
+        along(t, p)
+    }
 }
 
 #[cfg(test)]
@@ -264,7 +288,14 @@ mod tests {
     #[test]
     fn boustrophedon_step_is_one_run_and_two_quarter_turns() {
         // East leg ends at (1.75, 0.3); the next, westward, starts at (1.75, 0.5).
-        let w = walk(&ring(), Point2::new(1.75, 0.3), Travel::East, Point2::new(1.75, 0.5), Travel::West, 0.0);
+        let w = walk(
+            &ring(),
+            Point2::new(1.75, 0.3),
+            Travel::East,
+            Point2::new(1.75, 0.5),
+            Travel::West,
+            0.0,
+        );
         assert_eq!(w.runs().len(), 1);
         assert_eq!(w.runs()[0].travel, Travel::North);
         assert!((w.length - 0.2).abs() < 1e-12);
@@ -275,7 +306,14 @@ mod tests {
     fn opposite_end_goes_round_the_short_way() {
         // From the east end of a line at y = 0.3 to the west end of one at y = 0.7, heading east:
         // north 0.45 to the corner, west 1.5, south 0.05; (the other way: 0.05 + 1.5 + 0.45).
-        let w = walk(&ring(), Point2::new(1.75, 0.3), Travel::East, Point2::new(0.25, 0.7), Travel::East, 0.0);
+        let w = walk(
+            &ring(),
+            Point2::new(1.75, 0.3),
+            Travel::East,
+            Point2::new(0.25, 0.7),
+            Travel::East,
+            0.0,
+        );
         assert!((w.length - 2.0).abs() < 1e-9, "{}", w.length);
         assert_eq!(w.runs().len(), 3);
         // Turn north (1), west (1), south (1), east (2)? No: south then east is one quarter.
@@ -284,7 +322,14 @@ mod tests {
 
     #[test]
     fn start_pose_drives_ahead_to_the_ring_first() {
-        let w = walk(&ring(), Point2::new(0.6, 0.2), Travel::East, Point2::new(1.75, 0.5), Travel::West, 0.0);
+        let w = walk(
+            &ring(),
+            Point2::new(0.6, 0.2),
+            Travel::East,
+            Point2::new(1.75, 0.5),
+            Travel::West,
+            0.0,
+        );
         let runs = w.runs();
         assert_eq!(runs[0].travel, Travel::East);
         assert!((runs[0].to.x - 1.75).abs() < 1e-12);

@@ -51,7 +51,11 @@ impl<'a> View<'a> {
         }
         for _ in 0..40 {
             let mid = 0.5 * (lo + hi);
-            if self.sees(x, s * mid) { lo = mid } else { hi = mid }
+            if self.sees(x, s * mid) {
+                lo = mid
+            } else {
+                hi = mid
+            }
         }
         lo
     }
@@ -68,7 +72,13 @@ impl<'a> View<'a> {
 
     /// Where a raster of `length` must start, no nearer than `nominal`, for an edge `offset`
     /// to `side` to stay in view along it; `None` when no start within range works.
-    pub fn raster_start(&self, nominal: Real, length: Real, side: EdgeSide, offset: Real) -> Option<Real> {
+    pub fn raster_start(
+        &self,
+        nominal: Real,
+        length: Real,
+        side: EdgeSide,
+        offset: Real,
+    ) -> Option<Real> {
         const STEP: Real = 0.005;
         let mut x = nominal;
         while x <= FAR {
@@ -92,7 +102,11 @@ impl<'a> View<'a> {
         let (mut lo, mut hi) = (0.0, FAR);
         for _ in 0..24 {
             let mid = 0.5 * (lo + hi);
-            if self.raster_start(nominal, length, side, mid).is_some() { lo = mid } else { hi = mid }
+            if self.raster_start(nominal, length, side, mid).is_some() {
+                lo = mid
+            } else {
+                hi = mid
+            }
         }
         lo
     }
@@ -101,7 +115,9 @@ impl<'a> View<'a> {
     /// whole edge-ahead raster (y within ±0.1 m), m; `None` if never.
     pub fn nearest_ahead(&self) -> Option<Real> {
         let seen = |x: Real| {
-            self.sees(x, AHEAD_HALF_WIDTH) && self.sees(x, -AHEAD_HALF_WIDTH) && self.sees(x + EDGE_VIEW_MARGIN, 0.0)
+            self.sees(x, AHEAD_HALF_WIDTH)
+                && self.sees(x, -AHEAD_HALF_WIDTH)
+                && self.sees(x + EDGE_VIEW_MARGIN, 0.0)
         };
         let mut x = 0.0;
         while x <= FAR && !seen(x) {
@@ -112,7 +128,9 @@ impl<'a> View<'a> {
 
     /// The furthest distance ahead at which such an edge is still seen, m (0 if never).
     pub fn furthest_ahead(&self) -> Real {
-        let Some(near) = self.nearest_ahead() else { return 0.0 };
+        let Some(near) = self.nearest_ahead() else {
+            return 0.0;
+        };
         let (mut lo, mut hi) = (near, FAR);
         for _ in 0..40 {
             let mid = 0.5 * (lo + hi);
@@ -146,10 +164,12 @@ mod tests {
         // At crawler x = 0.27 the ground point on the axis is 0.22 m ahead of and 0.30 m below
         // the camera: depth along the optical axis Z = 0.22·cos30° + 0.30·sin30° = 0.3405 m.
         // The image edge is at u = 0 (ppx = 424, fx = 426): |X| = 424/426·Z = 0.3389 m.
-        let v = View::new(&camera());
+        let cam = camera();
+        let v = View::new(&cam);
         let hw = v.half_width(0.27, EdgeSide::Right);
         assert!((hw - 0.3389).abs() < 2e-3, "{hw}");
-        assert!((v.half_width(0.27, EdgeSide::Left) - hw).abs() < 1e-6);
+        // Pixel centres run 0..847 about ppx = 424: the left border is one pixel (~0.8 mm) nearer.
+        assert!((v.half_width(0.27, EdgeSide::Left) - hw).abs() < 2e-3);
     }
 
     #[test]
@@ -163,11 +183,14 @@ mod tests {
 
     #[test]
     fn reach_grows_when_the_raster_may_move_forward() {
-        let v = View::new(&camera());
+        let cam = camera();
+        let v = View::new(&cam);
         let at_table3 = v.half_width(0.27, EdgeSide::Right) - EDGE_VIEW_MARGIN;
         let reach = v.reach(0.27, 0.6, EdgeSide::Right);
         assert!(reach > at_table3 + 0.5, "reach {reach} vs {at_table3}");
-        let start = v.raster_start(0.27, 0.6, EdgeSide::Right, reach * 0.5).unwrap();
+        let start = v
+            .raster_start(0.27, 0.6, EdgeSide::Right, reach * 0.5)
+            .unwrap();
         assert!(start > 0.27);
         assert!(v.raster_start(0.27, 0.6, EdgeSide::Right, 0.2).unwrap() == 0.27);
     }

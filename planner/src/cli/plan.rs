@@ -53,7 +53,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
         eprintln!(
             "{}: the plan is not feasible ({}); fix the mission or pass --allow-infeasible",
             a.mission.display(),
-            plan.problems.iter().map(|p| p.message()).collect::<Vec<_>>().join("; ")
+            plan.problems
+                .iter()
+                .map(|p| p.message())
+                .collect::<Vec<_>>()
+                .join("; ")
         );
         Ok(ExitCode::from(EXIT_INFEASIBLE))
     }

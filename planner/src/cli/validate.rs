@@ -26,9 +26,15 @@ pub fn run(a: Args) -> Result<ExitCode> {
     );
     let gauges = match &m.pattern.gauges {
         None => String::new(),
-        Some(GaugeGrid::Counts { counts, .. }) => format!(", gauge grid {} × {}", counts[0], counts[1]),
+        Some(GaugeGrid::Counts { counts, .. }) => {
+            format!(", gauge grid {} × {}", counts[0], counts[1])
+        }
         Some(GaugeGrid::Spacing { spacing, .. }) => {
-            format!(", gauge grid every {:.0} × {:.0} mm", to_mm(spacing[0]), to_mm(spacing[1]))
+            format!(
+                ", gauge grid every {:.0} × {:.0} mm",
+                to_mm(spacing[0]),
+                to_mm(spacing[1])
+            )
         }
     };
     println!("  pattern {}{gauges}", m.pattern.pattern.preset().name());

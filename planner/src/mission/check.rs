@@ -34,15 +34,22 @@ impl<'a> Checker<'a> {
 
     /// The problems, in file order.
     pub fn finish(mut self) -> Vec<Diagnostic> {
-        self.items
-            .sort_by_key(|d| d.location.map(|l| (l.line, l.column)).unwrap_or((usize::MAX, 0)));
+        self.items.sort_by_key(|d| {
+            d.location
+                .map(|l| (l.line, l.column))
+                .unwrap_or((usize::MAX, 0))
+        });
         self.items
     }
 
     /// `v` must be finite and > 0.
     pub fn positive(&mut self, field: &str, v: f64, unit: &str) -> f64 {
         if !(v.is_finite() && v > 0.0) {
-            self.fail(field, Some(fmt(v)), format!("must be a positive number of {unit}"));
+            self.fail(
+                field,
+                Some(fmt(v)),
+                format!("must be a positive number of {unit}"),
+            );
         }
         v
     }
@@ -50,7 +57,11 @@ impl<'a> Checker<'a> {
     /// `v` must be finite and ≥ 0.
     pub fn non_negative(&mut self, field: &str, v: f64, unit: &str) -> f64 {
         if !(v.is_finite() && v >= 0.0) {
-            self.fail(field, Some(fmt(v)), format!("must be zero or a positive number of {unit}"));
+            self.fail(
+                field,
+                Some(fmt(v)),
+                format!("must be zero or a positive number of {unit}"),
+            );
         }
         v
     }
@@ -64,17 +75,32 @@ impl<'a> Checker<'a> {
     }
 
     /// `v` must lie in `lo..=hi` (each bound inclusive when its flag says so).
-    pub fn within(&mut self, field: &str, v: f64, lo: (f64, bool), hi: (f64, bool), unit: &str) -> f64 {
+    pub fn within(
+        &mut self,
+        field: &str,
+        v: f64,
+        lo: (f64, bool),
+        hi: (f64, bool),
+        unit: &str,
+    ) -> f64 {
         let above = if lo.1 { v >= lo.0 } else { v > lo.0 };
         let below = if hi.1 { v <= hi.0 } else { v < hi.0 };
         if !(v.is_finite() && above && below) {
             let open = if lo.1 { "[" } else { "(" };
             let close = if hi.1 { "]" } else { ")" };
-            let unit = if unit.is_empty() { String::new() } else { format!(" {unit}") };
+            let unit = if unit.is_empty() {
+                String::new()
+            } else {
+                format!(" {unit}")
+            };
             self.fail(
                 field,
                 Some(fmt(v)),
-                format!("must lie in {open}{}, {}{close}{unit}", fmt(lo.0), fmt(hi.0)),
+                format!(
+                    "must lie in {open}{}, {}{close}{unit}",
+                    fmt(lo.0),
+                    fmt(hi.0)
+                ),
             );
         }
         v

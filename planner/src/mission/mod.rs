@@ -39,7 +39,10 @@ pub fn load_str(text: &str, path: &Path) -> Result<Mission, MissionError> {
     })?;
     let locations = yaml::FieldLocations::index(text);
     let mut checker = check::Checker::new(&locations);
-    let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("mission");
+    let stem = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("mission");
     match resolve::resolve(&raw, stem, &mut checker) {
         Some(mut mission) => {
             resolve::place_start(&mut mission);

@@ -57,17 +57,29 @@ pub struct Plate {
 impl Plate {
     /// Extent of the plate along a travel direction's axis, m.
     pub fn extent_along(&self, travel: Travel) -> Real {
-        if travel.along_x() { self.length } else { self.width }
+        if travel.along_x() {
+            self.length
+        } else {
+            self.width
+        }
     }
 
     /// Extent across a travel direction's axis, m.
     pub fn extent_across(&self, travel: Travel) -> Real {
-        if travel.along_x() { self.width } else { self.length }
+        if travel.along_x() {
+            self.width
+        } else {
+            self.length
+        }
     }
 
     /// Length of an edge, m.
     pub fn edge_length(&self, edge: PlateEdge) -> Real {
-        if edge.runs_along_x() { self.length } else { self.width }
+        if edge.runs_along_x() {
+            self.length
+        } else {
+            self.width
+        }
     }
 }
 

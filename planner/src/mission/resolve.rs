@@ -50,7 +50,10 @@ fn plate(p: &file::PlateFile, c: &mut Checker<'_>) -> Plate {
         c.fail(
             "plate.width_mm",
             Some(fmt(width)),
-            format!("must not exceed length_mm ({}): X runs along the plate's length", fmt(length)),
+            format!(
+                "must not exceed length_mm ({}): X runs along the plate's length",
+                fmt(length)
+            ),
         );
     }
     Plate {
@@ -65,9 +68,21 @@ fn plate(p: &file::PlateFile, c: &mut Checker<'_>) -> Plate {
 }
 
 fn crawler(f: file::CrawlerFile, c: &mut Checker<'_>) -> Crawler {
-    let length = c.positive("crawler.footprint_length_mm", f.footprint_length_mm.unwrap_or(280.0), "mm");
-    let width = c.positive("crawler.footprint_width_mm", f.footprint_width_mm.unwrap_or(220.0), "mm");
-    let track = c.positive("crawler.track_width_mm", f.track_width_mm.unwrap_or(200.0), "mm");
+    let length = c.positive(
+        "crawler.footprint_length_mm",
+        f.footprint_length_mm.unwrap_or(280.0),
+        "mm",
+    );
+    let width = c.positive(
+        "crawler.footprint_width_mm",
+        f.footprint_width_mm.unwrap_or(220.0),
+        "mm",
+    );
+    let track = c.positive(
+        "crawler.track_width_mm",
+        f.track_width_mm.unwrap_or(200.0),
+        "mm",
+    );
     if track > width {
         c.fail(
             "crawler.track_width_mm",
@@ -75,12 +90,24 @@ fn crawler(f: file::CrawlerFile, c: &mut Checker<'_>) -> Crawler {
             format!("must not exceed footprint_width_mm ({})", fmt(width)),
         );
     }
-    let wheel = c.positive("crawler.wheel_radius_mm", f.wheel_radius_mm.unwrap_or(30.0), "mm");
+    let wheel = c.positive(
+        "crawler.wheel_radius_mm",
+        f.wheel_radius_mm.unwrap_or(30.0),
+        "mm",
+    );
     let counts = f.encoder_counts_per_rev.unwrap_or(1024);
     if counts == 0 {
-        c.fail("crawler.encoder_counts_per_rev", Some("0".into()), "must be at least 1");
+        c.fail(
+            "crawler.encoder_counts_per_rev",
+            Some("0".into()),
+            "must be at least 1",
+        );
     }
-    let max_speed = c.positive("crawler.max_speed_mm_s", f.max_speed_mm_s.unwrap_or(100.0), "mm/s");
+    let max_speed = c.positive(
+        "crawler.max_speed_mm_s",
+        f.max_speed_mm_s.unwrap_or(100.0),
+        "mm/s",
+    );
     let cam = f.camera.unwrap_or_default();
     let intrinsics = match cam.intrinsics {
         None => Intrinsics::D435_848X480,
@@ -98,10 +125,32 @@ fn crawler(f: file::CrawlerFile, c: &mut Checker<'_>) -> Crawler {
     let x = c.finite(&format!("{p}.x_mm"), m.x_mm);
     let y = c.finite(&format!("{p}.y_mm"), m.y_mm);
     let z = c.positive(&format!("{p}.z_mm"), m.z_mm, "mm above the plate");
-    let pitch = c.within(&format!("{p}.pitch_deg"), m.pitch_deg, (0.0, false), (90.0, false), "degrees (the camera must look down at the plate)");
-    let roll = c.within(&format!("{p}.roll_deg"), m.roll_deg.unwrap_or(0.0), (-45.0, true), (45.0, true), "degrees");
-    let yaw = c.within(&format!("{p}.yaw_deg"), m.yaw_deg.unwrap_or(0.0), (-90.0, true), (90.0, true), "degrees");
-    let max_range = c.positive("crawler.camera.max_range_mm", cam.max_range_mm.unwrap_or(2000.0), "mm");
+    let pitch = c.within(
+        &format!("{p}.pitch_deg"),
+        m.pitch_deg,
+        (0.0, false),
+        (90.0, false),
+        "degrees (the camera must look down at the plate)",
+    );
+    let roll = c.within(
+        &format!("{p}.roll_deg"),
+        m.roll_deg.unwrap_or(0.0),
+        (-45.0, true),
+        (45.0, true),
+        "degrees",
+    );
+    let yaw = c.within(
+        &format!("{p}.yaw_deg"),
+        m.yaw_deg.unwrap_or(0.0),
+        (-90.0, true),
+        (90.0, true),
+        "degrees",
+    );
+    let max_range = c.positive(
+        "crawler.camera.max_range_mm",
+        cam.max_range_mm.unwrap_or(2000.0),
+        "mm",
+    );
     Crawler {
         model: f.model.unwrap_or_else(|| "scorpion-2".into()),
         footprint_length: mm(length),
@@ -126,16 +175,40 @@ fn crawler(f: file::CrawlerFile, c: &mut Checker<'_>) -> Crawler {
 /// Checks intrinsics in the RealSense shape; `at` is the field path of the block.
 pub fn intrinsics(k: &file::IntrinsicsFile, at: &str, c: &mut Checker<'_>) -> Intrinsics {
     if k.width == 0 {
-        c.fail(&format!("{at}.width"), Some("0".into()), "must be at least 1 pixel");
+        c.fail(
+            &format!("{at}.width"),
+            Some("0".into()),
+            "must be at least 1 pixel",
+        );
     }
     if k.height == 0 {
-        c.fail(&format!("{at}.height"), Some("0".into()), "must be at least 1 pixel");
+        c.fail(
+            &format!("{at}.height"),
+            Some("0".into()),
+            "must be at least 1 pixel",
+        );
     }
     let fx = c.positive(&format!("{at}.fx"), k.fx, "pixels");
     let fy = c.positive(&format!("{at}.fy"), k.fy, "pixels");
-    let ppx = c.within(&format!("{at}.ppx"), k.ppx, (0.0, true), (k.width as f64, true), "pixels (on the image)");
-    let ppy = c.within(&format!("{at}.ppy"), k.ppy, (0.0, true), (k.height as f64, true), "pixels (on the image)");
-    let depth_scale = c.positive(&format!("{at}.depth_scale"), k.depth_scale.unwrap_or(0.001), "metres per unit");
+    let ppx = c.within(
+        &format!("{at}.ppx"),
+        k.ppx,
+        (0.0, true),
+        (k.width as f64, true),
+        "pixels (on the image)",
+    );
+    let ppy = c.within(
+        &format!("{at}.ppy"),
+        k.ppy,
+        (0.0, true),
+        (k.height as f64, true),
+        "pixels (on the image)",
+    );
+    let depth_scale = c.positive(
+        &format!("{at}.depth_scale"),
+        k.depth_scale.unwrap_or(0.001),
+        "metres per unit",
+    );
     Intrinsics {
         width: k.width,
         height: k.height,
@@ -148,10 +221,18 @@ pub fn intrinsics(k: &file::IntrinsicsFile, at: &str, c: &mut Checker<'_>) -> In
 }
 
 fn probe(f: file::ProbeFile, c: &mut Checker<'_>) -> Probe {
-    let footprint = c.positive("probe.footprint_width_mm", f.footprint_width_mm.unwrap_or(25.0), "mm");
+    let footprint = c.positive(
+        "probe.footprint_width_mm",
+        f.footprint_width_mm.unwrap_or(25.0),
+        "mm",
+    );
     let x = c.finite("probe.x_mm", f.x_mm.unwrap_or(0.0));
     let y = c.finite("probe.y_mm", f.y_mm.unwrap_or(0.0));
-    let dwell = c.non_negative("probe.gauge_dwell_s", f.gauge_dwell_s.unwrap_or(3.0), "seconds");
+    let dwell = c.non_negative(
+        "probe.gauge_dwell_s",
+        f.gauge_dwell_s.unwrap_or(3.0),
+        "seconds",
+    );
     Probe {
         plugin: plugin_ref(
             file::PluginFile {
@@ -172,20 +253,42 @@ fn probe(f: file::ProbeFile, c: &mut Checker<'_>) -> Probe {
 fn plugin_ref(f: file::PluginFile, slot: &str, default: &str, c: &mut Checker<'_>) -> PluginRef {
     let plugin = f.plugin.unwrap_or_else(|| default.to_string());
     if plugin.trim().is_empty() {
-        c.fail(&format!("{slot}.plugin"), Some("\"\"".into()), "must name a built-in plugin or a plugin library path");
+        c.fail(
+            &format!("{slot}.plugin"),
+            Some("\"\"".into()),
+            "must name a built-in plugin or a plugin library path",
+        );
     }
     let config = f.config.unwrap_or(serde_json::Value::Null);
     if !(config.is_object() || config.is_null()) {
-        c.fail(&format!("{slot}.config"), Some(config.to_string()), "must be a map of the plugin's settings");
+        c.fail(
+            &format!("{slot}.config"),
+            Some(config.to_string()),
+            "must be a map of the plugin's settings",
+        );
     }
     PluginRef { plugin, config }
 }
 
 fn localization(f: file::LocalizationFile, c: &mut Checker<'_>) -> LocalizationSpec {
-    let raster_start = c.positive("localization.raster_start_mm", f.raster_start_mm.unwrap_or(270.0), "mm");
-    let raster_length = c.positive("localization.raster_length_mm", f.raster_length_mm.unwrap_or(600.0), "mm");
-    let reach = f.reach_mm.map(|r| mm(c.positive("localization.reach_mm", r, "mm")));
-    let dr = c.non_negative("localization.max_dead_reckoning_mm", f.max_dead_reckoning_mm.unwrap_or(1000.0), "mm");
+    let raster_start = c.positive(
+        "localization.raster_start_mm",
+        f.raster_start_mm.unwrap_or(270.0),
+        "mm",
+    );
+    let raster_length = c.positive(
+        "localization.raster_length_mm",
+        f.raster_length_mm.unwrap_or(600.0),
+        "mm",
+    );
+    let reach = f
+        .reach_mm
+        .map(|r| mm(c.positive("localization.reach_mm", r, "mm")));
+    let dr = c.non_negative(
+        "localization.max_dead_reckoning_mm",
+        f.max_dead_reckoning_mm.unwrap_or(1000.0),
+        "mm",
+    );
     LocalizationSpec {
         plugin: plugin_ref(
             file::PluginFile {
@@ -204,18 +307,43 @@ fn localization(f: file::LocalizationFile, c: &mut Checker<'_>) -> LocalizationS
 }
 
 fn control(f: file::ControlFile, crawler: &Crawler, c: &mut Checker<'_>) -> Control {
-    let lookahead = c.positive("control.lookahead_mm", f.lookahead_mm.unwrap_or(150.0), "mm");
-    let speed = c.positive("control.set_speed_mm_s", f.set_speed_mm_s.unwrap_or(40.0), "mm/s");
+    let lookahead = c.positive(
+        "control.lookahead_mm",
+        f.lookahead_mm.unwrap_or(150.0),
+        "mm",
+    );
+    let speed = c.positive(
+        "control.set_speed_mm_s",
+        f.set_speed_mm_s.unwrap_or(40.0),
+        "mm/s",
+    );
     if speed.is_finite() && mm(speed) > crawler.max_speed {
         c.fail(
             "control.set_speed_mm_s",
             Some(fmt(speed)),
-            format!("exceeds the crawler's max_speed_mm_s ({})", fmt(crawler.max_speed * 1000.0)),
+            format!(
+                "exceeds the crawler's max_speed_mm_s ({})",
+                fmt(crawler.max_speed * 1000.0)
+            ),
         );
     }
-    let kp = c.non_negative("control.kp_mm_s_per_deg", f.kp_mm_s_per_deg.unwrap_or(15.0), "(mm/s) per degree");
-    let rate = c.within("control.rate_hz", f.rate_hz.unwrap_or(10.0), (0.0, false), (200.0, true), "Hz");
-    let settle = c.non_negative("control.turn_settle_s", f.turn_settle_s.unwrap_or(2.0), "seconds");
+    let kp = c.non_negative(
+        "control.kp_mm_s_per_deg",
+        f.kp_mm_s_per_deg.unwrap_or(15.0),
+        "(mm/s) per degree",
+    );
+    let rate = c.within(
+        "control.rate_hz",
+        f.rate_hz.unwrap_or(10.0),
+        (0.0, false),
+        (200.0, true),
+        "Hz",
+    );
+    let settle = c.non_negative(
+        "control.turn_settle_s",
+        f.turn_settle_s.unwrap_or(2.0),
+        "seconds",
+    );
     Control {
         lookahead: mm(lookahead),
         set_speed: mm(speed),
@@ -226,11 +354,19 @@ fn control(f: file::ControlFile, crawler: &Crawler, c: &mut Checker<'_>) -> Cont
 }
 
 fn safety(f: file::SafetyFile, c: &mut Checker<'_>) -> Safety {
-    let clearance = c.non_negative("safety.min_edge_clearance_mm", f.min_edge_clearance_mm.unwrap_or(20.0), "mm");
+    let clearance = c.non_negative(
+        "safety.min_edge_clearance_mm",
+        f.min_edge_clearance_mm.unwrap_or(20.0),
+        "mm",
+    );
     let slow = f.slow_after_refused_frames.unwrap_or(5);
     let stop = f.stop_after_refused_frames.unwrap_or(15);
     if slow == 0 {
-        c.fail("safety.slow_after_refused_frames", Some("0".into()), "must be at least 1");
+        c.fail(
+            "safety.slow_after_refused_frames",
+            Some("0".into()),
+            "must be at least 1",
+        );
     }
     if stop < slow {
         c.fail(
@@ -271,8 +407,18 @@ fn start(f: &file::StartFile, c: &mut Checker<'_>) -> Start {
         }
     };
     let offset = c.positive("start.offset_mm", f.offset_mm, "mm");
-    let ahead = c.positive("start.distance_to_edge_ahead_mm", f.distance_to_edge_ahead_mm, "mm");
-    let skew = c.within("start.skew_deg", f.skew_deg.unwrap_or(0.0), (-45.0, true), (45.0, true), "degrees");
+    let ahead = c.positive(
+        "start.distance_to_edge_ahead_mm",
+        f.distance_to_edge_ahead_mm,
+        "mm",
+    );
+    let skew = c.within(
+        "start.skew_deg",
+        f.skew_deg.unwrap_or(0.0),
+        (-45.0, true),
+        (45.0, true),
+        "degrees",
+    );
     Start {
         edge: f.edge,
         travel,
@@ -312,22 +458,49 @@ fn pattern(f: &PatternFile, plate: &Plate, probe: &Probe, c: &mut Checker<'_>) -
             c.fail(
                 &format!("pattern.{name}"),
                 None,
-                format!("is not a parameter of {} (its parameters: {})", f.preset.name(), own.join(", ")),
+                format!(
+                    "is not a parameter of {} (its parameters: {})",
+                    f.preset.name(),
+                    own.join(", ")
+                ),
             );
         }
     }
     let half_probe = probe.footprint_width / 2.0;
     let edge_offset = |c: &mut Checker<'_>, field: &str, v: f64, max_mm: f64| {
         let lo = half_probe * 1000.0;
-        c.within(&format!("pattern.{field}"), v, (lo, true), (max_mm, true), "mm (half the probe footprint to the limit)");
+        c.within(
+            &format!("pattern.{field}"),
+            v,
+            (lo, true),
+            (max_mm, true),
+            "mm (half the probe footprint to the limit)",
+        );
         mm(v)
     };
     let t_mm = plate.thickness * 1000.0;
     let (pattern, band_default) = match f.preset {
         Preset::ReceiptGrid => {
-            let line_ratios = ratios(c, "pattern.line_ratios", f.line_ratios.clone().unwrap_or_else(|| vec![0.25, 0.5, 0.75]));
-            let eo = edge_offset(c, "edge_offset_mm", f.edge_offset_mm.unwrap_or(50.0), plate.width * 500.0);
-            let gauge_ratios = ratios(c, "pattern.gauge_ratios", f.gauge_ratios.clone().unwrap_or_else(|| vec![0.25, 0.5, 0.75]));
+            let line_ratios = ratios(
+                c,
+                "pattern.line_ratios",
+                f.line_ratios
+                    .clone()
+                    .unwrap_or_else(|| vec![0.25, 0.5, 0.75]),
+            );
+            let eo = edge_offset(
+                c,
+                "edge_offset_mm",
+                f.edge_offset_mm.unwrap_or(50.0),
+                plate.width * 500.0,
+            );
+            let gauge_ratios = ratios(
+                c,
+                "pattern.gauge_ratios",
+                f.gauge_ratios
+                    .clone()
+                    .unwrap_or_else(|| vec![0.25, 0.5, 0.75]),
+            );
             (
                 Pattern::ReceiptGrid {
                     line_ratios,
@@ -343,9 +516,20 @@ fn pattern(f: &PatternFile, plate: &Plate, probe: &Probe, c: &mut Checker<'_>) -
                 Preset::AstmA435Transverse => (100.0, 100.0),
                 _ => (75.0, 75.0),
             };
-            let spacing = c.within("pattern.spacing_mm", f.spacing_mm.unwrap_or(default), (0.0, false), (max, true), "mm (the standard's largest spacing)");
+            let spacing = c.within(
+                "pattern.spacing_mm",
+                f.spacing_mm.unwrap_or(default),
+                (0.0, false),
+                (max, true),
+                "mm (the standard's largest spacing)",
+            );
             let spacing = mm(spacing);
-            let epo = edge_offset(c, "edge_path_offset_mm", f.edge_path_offset_mm.unwrap_or(50.0), 50.0);
+            let epo = edge_offset(
+                c,
+                "edge_path_offset_mm",
+                f.edge_path_offset_mm.unwrap_or(50.0),
+                50.0,
+            );
             let standard = f.standard.unwrap_or(file::AstmStandard::A435);
             let pattern = match f.preset {
                 Preset::AstmA435Grid => Pattern::AstmA435Grid {
@@ -375,7 +559,13 @@ fn pattern(f: &PatternFile, plate: &Plate, probe: &Probe, c: &mut Checker<'_>) -
             } else {
                 100.0
             };
-            let zone = c.within("pattern.edge_zone_mm", f.edge_zone_mm.unwrap_or(zone_default), (half_probe * 2000.0, true), (plate.width * 500.0, false), "mm (from one probe width to half the plate width)");
+            let zone = c.within(
+                "pattern.edge_zone_mm",
+                f.edge_zone_mm.unwrap_or(zone_default),
+                (half_probe * 2000.0, true),
+                (plate.width * 500.0, false),
+                "mm (from one probe width to half the plate width)",
+            );
             let body = match f.body_spacing_mm {
                 Some(s) => c.positive("pattern.body_spacing_mm", s, "mm"),
                 None => {
@@ -402,10 +592,21 @@ fn pattern(f: &PatternFile, plate: &Plate, probe: &Probe, c: &mut Checker<'_>) -
             c.fail(
                 "plate.material",
                 Some(plate.material.name().into()),
-                format!("is outside the scope of {} ({}), which covers {}", scope.standard, f.preset.name(), scope.materials.iter().map(|m| m.name()).collect::<Vec<_>>().join(", ")),
+                format!(
+                    "is outside the scope of {} ({}), which covers {}",
+                    scope.standard,
+                    f.preset.name(),
+                    scope
+                        .materials
+                        .iter()
+                        .map(|m| m.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
             );
         }
-        let inside = t_mm >= scope.min_thickness_mm && scope.max_thickness_mm.is_none_or(|m| t_mm <= m);
+        let inside =
+            t_mm >= scope.min_thickness_mm && scope.max_thickness_mm.is_none_or(|m| t_mm <= m);
         if t_mm.is_finite() && !inside {
             let range = match scope.max_thickness_mm {
                 Some(m) => format!("{} to {} mm", fmt(scope.min_thickness_mm), fmt(m)),
@@ -414,18 +615,33 @@ fn pattern(f: &PatternFile, plate: &Plate, probe: &Probe, c: &mut Checker<'_>) -
             c.fail(
                 "plate.thickness_mm",
                 Some(fmt(t_mm)),
-                format!("is outside the scope of {} ({range}; {})", scope.standard, scope.source),
+                format!(
+                    "is outside the scope of {} ({range}; {})",
+                    scope.standard, scope.source
+                ),
             );
         }
     }
     let edge_band = match f.edge_band_mm {
-        Some(b) => mm(c.within("pattern.edge_band_mm", b, (0.0, false), (plate.width * 500.0, true), "mm (up to half the plate width)")),
+        Some(b) => mm(c.within(
+            "pattern.edge_band_mm",
+            b,
+            (0.0, false),
+            (plate.width * 500.0, true),
+            "mm (up to half the plate width)",
+        )),
         None => band_default,
     };
     let gauges = f.gauges.as_ref().and_then(|g| gauge_grid(g, c));
-    let min_coverage = f
-        .min_coverage_percent
-        .map(|p| c.within("pattern.min_coverage_percent", p, (0.0, false), (100.0, true), "percent") / 100.0);
+    let min_coverage = f.min_coverage_percent.map(|p| {
+        c.within(
+            "pattern.min_coverage_percent",
+            p,
+            (0.0, false),
+            (100.0, true),
+            "percent",
+        ) / 100.0
+    });
     PatternSpec {
         pattern,
         gauges,
@@ -436,16 +652,30 @@ fn pattern(f: &PatternFile, plate: &Plate, probe: &Probe, c: &mut Checker<'_>) -
 
 fn ratios(c: &mut Checker<'_>, field: &str, v: Vec<f64>) -> Vec<f64> {
     for (i, r) in v.iter().enumerate() {
-        c.within(&format!("{field}[{i}]"), *r, (0.0, false), (1.0, false), "(a ratio strictly between 0 and 1)");
+        c.within(
+            &format!("{field}[{i}]"),
+            *r,
+            (0.0, false),
+            (1.0, false),
+            "(a ratio strictly between 0 and 1)",
+        );
         if v[..i].iter().any(|q| (q - r).abs() < 1e-9) {
-            c.fail(&format!("{field}[{i}]"), Some(fmt(*r)), "repeats an earlier ratio");
+            c.fail(
+                &format!("{field}[{i}]"),
+                Some(fmt(*r)),
+                "repeats an earlier ratio",
+            );
         }
     }
     v
 }
 
 fn gauge_grid(g: &file::GaugeGridFile, c: &mut Checker<'_>) -> Option<GaugeGrid> {
-    let margin = mm(c.non_negative("pattern.gauges.margin_mm", g.margin_mm.unwrap_or(100.0), "mm"));
+    let margin = mm(c.non_negative(
+        "pattern.gauges.margin_mm",
+        g.margin_mm.unwrap_or(100.0),
+        "mm",
+    ));
     match (g.spacing_mm, g.counts) {
         (Some(s), None) => {
             let [sx, sy] = s.pair();
@@ -458,12 +688,20 @@ fn gauge_grid(g: &file::GaugeGridFile, c: &mut Checker<'_>) -> Option<GaugeGrid>
         }
         (None, Some(counts)) => {
             if counts.contains(&0) {
-                c.fail("pattern.gauges.counts", Some(format!("{counts:?}")), "must be at least 1 in each direction");
+                c.fail(
+                    "pattern.gauges.counts",
+                    Some(format!("{counts:?}")),
+                    "must be at least 1 in each direction",
+                );
             }
             Some(GaugeGrid::Counts { counts, margin })
         }
         _ => {
-            c.fail("pattern.gauges", None, "give exactly one of spacing_mm or counts");
+            c.fail(
+                "pattern.gauges",
+                None,
+                "give exactly one of spacing_mm or counts",
+            );
             None
         }
     }
@@ -474,7 +712,10 @@ fn cross_checks(m: &Mission, c: &mut Checker<'_>) {
     let cr = &m.crawler;
     let clear = m.safety.min_edge_clearance;
     let room = 2.0 * (cr.pivot_radius() + clear);
-    for (field, size) in [("plate.width_mm", m.plate.width), ("plate.length_mm", m.plate.length)] {
+    for (field, size) in [
+        ("plate.width_mm", m.plate.width),
+        ("plate.length_mm", m.plate.length),
+    ] {
         if size < room {
             c.fail(
                 field,
@@ -493,7 +734,11 @@ fn cross_checks(m: &Mission, c: &mut Checker<'_>) {
             GaugeGrid::Spacing { margin, .. } | GaugeGrid::Counts { margin, .. } => *margin,
         };
         if 2.0 * margin >= m.plate.width {
-            c.fail("pattern.gauges.margin_mm", Some(fmt(margin * 1000.0)), "leaves no room for gauges across the plate's width");
+            c.fail(
+                "pattern.gauges.margin_mm",
+                Some(fmt(margin * 1000.0)),
+                "leaves no room for gauges across the plate's width",
+            );
         }
     }
     let s = &m.start;
@@ -513,7 +758,9 @@ fn cross_checks(m: &Mission, c: &mut Checker<'_>) {
             ),
         );
     }
-    if s.distance_to_edge_ahead - half_l < clear || s.distance_to_edge_ahead + half_l > along_extent - clear {
+    if s.distance_to_edge_ahead - half_l < clear
+        || s.distance_to_edge_ahead + half_l > along_extent - clear
+    {
         c.fail(
             "start.distance_to_edge_ahead_mm",
             Some(fmt(s.distance_to_edge_ahead * 1000.0)),

@@ -127,8 +127,10 @@ impl FieldLocations {
             if let Some(l) = self.by_path.get(p) {
                 return Some(*l);
             }
-            let cut = p.rfind(['.', '['])?;
-            p = &p[..cut];
+            if p.is_empty() {
+                return None;
+            }
+            p = &p[..p.rfind(['.', '[']).unwrap_or(0)];
         }
     }
 }
@@ -142,8 +144,20 @@ mod tests {
     #[test]
     fn finds_nested_scalars_and_sequence_items() {
         let l = FieldLocations::index(TEXT);
-        assert_eq!(l.find("plate.length_mm"), Some(Location { line: 3, column: 14 }));
-        assert_eq!(l.find("pattern.line_ratios[1]"), Some(Location { line: 6, column: 23 }));
+        assert_eq!(
+            l.find("plate.length_mm"),
+            Some(Location {
+                line: 3,
+                column: 14
+            })
+        );
+        assert_eq!(
+            l.find("pattern.line_ratios[1]"),
+            Some(Location {
+                line: 6,
+                column: 23
+            })
+        );
         assert_eq!(l.find("pattern.gauges[1].a").map(|l| l.line), Some(9));
     }
 

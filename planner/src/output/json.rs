@@ -51,7 +51,9 @@ fn stop(s: &StopCondition) -> Value {
         StopCondition::EdgeAhead { edge, distance } => {
             json!({"by": "edge-ahead", "edge": edge.name(), "distance_mm": round(to_mm(*distance))})
         }
-        StopCondition::Odometry { distance } => json!({"by": "odometry", "distance_mm": round(to_mm(*distance))}),
+        StopCondition::Odometry { distance } => {
+            json!({"by": "odometry", "distance_mm": round(to_mm(*distance))})
+        }
     }
 }
 

@@ -29,7 +29,10 @@ impl Frame {
 }
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 /// A round length for the scale bar, about a fifth of `span` metres.
@@ -74,9 +77,17 @@ pub fn render(plan: &Plan) -> String {
         m.plate.material.name(),
         m.pattern.pattern.preset().name(),
         plan.coverage.plate * 100.0,
-        if plan.feasible() { "" } else { " — NOT FEASIBLE" }
+        if plan.feasible() {
+            ""
+        } else {
+            " — NOT FEASIBLE"
+        }
     );
-    let _ = writeln!(s, r#"<text x="{MARGIN}" y="24" font-size="15" font-weight="bold">{}</text>"#, esc(&title));
+    let _ = writeln!(
+        s,
+        r#"<text x="{MARGIN}" y="24" font-size="15" font-weight="bold">{}</text>"#,
+        esc(&title)
+    );
     // Plate and edge bands.
     let _ = writeln!(
         s,
@@ -87,7 +98,12 @@ pub fn render(plan: &Plan) -> String {
         w * f.scale
     );
     let b = m.pattern.edge_band;
-    for (x0, y0, x1, y1) in [(0.0, 0.0, l, b), (0.0, w - b, l, w), (0.0, 0.0, b, w), (l - b, 0.0, l, w)] {
+    for (x0, y0, x1, y1) in [
+        (0.0, 0.0, l, b),
+        (0.0, w - b, l, w),
+        (0.0, 0.0, b, w),
+        (l - b, 0.0, l, w),
+    ] {
         let _ = writeln!(
             s,
             "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"#ffb74d\" fill-opacity=\"0.25\"/>",
@@ -99,7 +115,13 @@ pub fn render(plan: &Plan) -> String {
     }
     // Pattern strips, then the parts the plan covers.
     let half = m.probe.footprint_width / 2.0;
-    let strip = |s: &mut String, axis: Axis, pos: Real, a: Real, b: Real, fill: &str, opacity: Real| {
+    let strip = |s: &mut String,
+                 axis: Axis,
+                 pos: Real,
+                 a: Real,
+                 b: Real,
+                 fill: &str,
+                 opacity: Real| {
         let (x0, x1, y0, y1) = match axis {
             Axis::X => (a, b, pos - half, pos + half),
             Axis::Y => (pos - half, pos + half, a, b),
@@ -114,9 +136,21 @@ pub fn render(plan: &Plan) -> String {
         );
     };
     for line in &plan.layout.lines {
-        strip(&mut s, line.axis, line.position, line.from, line.to, "#90caf9", 0.5);
+        strip(
+            &mut s,
+            line.axis,
+            line.position,
+            line.from,
+            line.to,
+            "#90caf9",
+            0.5,
+        );
     }
-    for leg in plan.legs.iter().filter(|l| l.kind == LegKind::Scan && l.flags.is_empty()) {
+    for leg in plan
+        .legs
+        .iter()
+        .filter(|l| l.kind == LegKind::Scan && l.flags.is_empty())
+    {
         if let (Some(i), Some((a, b))) = (leg.line, leg.covered) {
             let line = &plan.layout.lines[i];
             strip(&mut s, line.axis, line.position, a, b, "#1e88e5", 0.75);
@@ -164,15 +198,27 @@ pub fn render(plan: &Plan) -> String {
             to_mm(g.y)
         );
         if !reached[g.id] {
-            let _ = writeln!(s, r##"<circle cx="{x:.2}" cy="{y:.2}" r="{:.1}" fill="none" stroke="#c62828"/>"##, arm * 2.0);
+            let _ = writeln!(
+                s,
+                r##"<circle cx="{x:.2}" cy="{y:.2}" r="{:.1}" fill="none" stroke="#c62828"/>"##,
+                arm * 2.0
+            );
         }
     }
     // Leg numbers on top of everything on the plate.
-    for leg in plan.legs.iter().filter(|l| l.kind != LegKind::Transit || !l.flags.is_empty()) {
+    for leg in plan
+        .legs
+        .iter()
+        .filter(|l| l.kind != LegKind::Transit || !l.flags.is_empty())
+    {
         // A third of the way along, clear of the gauges that sit at the quarter points.
         let mid = Point2::from(leg.from.coords + (leg.to.coords - leg.from.coords) * 0.35);
         let (x, y) = f.p(mid);
-        let color = if leg.flags.is_empty() { "#0d47a1" } else { "#d32f2f" };
+        let color = if leg.flags.is_empty() {
+            "#0d47a1"
+        } else {
+            "#d32f2f"
+        };
         let _ = writeln!(
             s,
             r#"<circle cx="{x:.2}" cy="{y:.2}" r="8" fill="white" stroke="{color}"/><text x="{x:.2}" y="{:.2}" font-size="9" text-anchor="middle" fill="{color}">{}</text>"#,

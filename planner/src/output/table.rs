@@ -60,11 +60,24 @@ pub fn render(plan: &Plan) -> String {
     let _ = writeln!(out);
     let _ = writeln!(
         out,
-        "{:>4}  {:<7}  {:>4}  {:<5}  {:<24}  {:>11}  {:>11}  {:>7}  {:>5}  {:>6}  {:>9}  {}",
-        "leg", "kind", "line", "dir", "follows (side) offset mm", "from x,y", "to x,y", "len mm", "turn", "gauges", "time", "stop / flags"
+        "{:>4}  {:<7}  {:>4}  {:<5}  {:<24}  {:>11}  {:>11}  {:>7}  {:>5}  {:>6}  {:>9}  stop / flags",
+        "leg",
+        "kind",
+        "line",
+        "dir",
+        "follows (side) offset mm",
+        "from x,y",
+        "to x,y",
+        "len mm",
+        "turn",
+        "gauges",
+        "time",
     );
     for l in &plan.legs {
-        let line = l.line.map(|i| (i + 1).to_string()).unwrap_or_else(|| "-".into());
+        let line = l
+            .line
+            .map(|i| (i + 1).to_string())
+            .unwrap_or_else(|| "-".into());
         let mut note = stop_text(&l.stop);
         for f in &l.flags {
             note.push_str("; ✗ ");
@@ -104,7 +117,12 @@ pub fn render(plan: &Plan) -> String {
         .iter()
         .map(|b| format!("{} {:.1} %", b.edge, b.fraction * 100.0))
         .collect();
-    let _ = writeln!(out, "Edge bands ({:.0} mm): {}", to_mm(c.band_width), bands.join(", "));
+    let _ = writeln!(
+        out,
+        "Edge bands ({:.0} mm): {}",
+        to_mm(c.band_width),
+        bands.join(", ")
+    );
     let t = &plan.totals;
     let _ = writeln!(
         out,
@@ -119,7 +137,11 @@ pub fn render(plan: &Plan) -> String {
     );
     let s = &plan.sequence;
     let saving = s.baseline_transit_s - s.optimized_transit_s;
-    let pct = if s.baseline_transit_s > 0.0 { 100.0 * saving / s.baseline_transit_s } else { 0.0 };
+    let pct = if s.baseline_transit_s > 0.0 {
+        100.0 * saving / s.baseline_transit_s
+    } else {
+        0.0
+    };
     let _ = writeln!(
         out,
         "Transit {} (pattern order: {}, saved {} = {:.0} %)",
@@ -128,7 +150,12 @@ pub fn render(plan: &Plan) -> String {
         duration(saving),
         pct
     );
-    let _ = writeln!(out, "Expected duration {} at {:.0} mm/s", duration(t.duration), to_mm(m.control.set_speed));
+    let _ = writeln!(
+        out,
+        "Expected duration {} at {:.0} mm/s",
+        duration(t.duration),
+        to_mm(m.control.set_speed)
+    );
     if plan.problems.is_empty() {
         let _ = writeln!(out, "Plan is feasible.");
     } else {

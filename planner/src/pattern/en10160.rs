@@ -19,7 +19,11 @@ pub fn lay_out(
     let (l, w) = (b.extent(Axis::X), b.across(Axis::X));
     // Pass centres from half a probe width in to half a probe width short of the zone's inner
     // boundary, close enough that neighbouring strips touch.
-    let passes = even_positions(probe_width / 2.0, (zone - probe_width / 2.0).max(probe_width / 2.0), probe_width);
+    let passes = even_positions(
+        probe_width / 2.0,
+        (zone - probe_width / 2.0).max(probe_width / 2.0),
+        probe_width,
+    );
     for d in &passes {
         b.add(Axis::X, *d, Zone::Edge(PlateEdge::South));
         b.add(Axis::X, w - d, Zone::Edge(PlateEdge::North));

@@ -118,7 +118,13 @@ pub fn lay_out(m: &Mission) -> Layout {
             edge_zone,
             body_spacing,
             body_direction,
-        } => en10160::lay_out(&mut b, *edge_zone, *body_spacing, *body_direction, 2.0 * half_probe),
+        } => en10160::lay_out(
+            &mut b,
+            *edge_zone,
+            *body_spacing,
+            *body_direction,
+            2.0 * half_probe,
+        ),
     }
     if let Some(grid) = &m.pattern.gauges {
         gauge_points.extend(gauges::grid(grid, l, w));
@@ -207,7 +213,7 @@ impl LineBuilder {
 /// Positions `centre ± k·spacing` strictly inside `(lo, hi)`, ascending.
 pub fn symmetric_positions(centre: Real, spacing: Real, lo: Real, hi: Real) -> Vec<Real> {
     let mut out = Vec::new();
-    if !(spacing > 0.0) || !(hi > lo) {
+    if spacing.is_nan() || spacing <= 0.0 || hi.is_nan() || hi <= lo {
         return out;
     }
     let eps = 1e-9;
@@ -223,7 +229,7 @@ pub fn symmetric_positions(centre: Real, spacing: Real, lo: Real, hi: Real) -> V
 
 /// Positions evenly spread from `lo` to `hi` inclusive, no further apart than `max_spacing`.
 pub fn even_positions(lo: Real, hi: Real, max_spacing: Real) -> Vec<Real> {
-    if !(hi > lo) {
+    if hi.is_nan() || hi <= lo {
         return vec![lo];
     }
     let gaps = ((hi - lo) / max_spacing - 1e-9).ceil().max(1.0) as usize;

@@ -42,12 +42,21 @@ impl Intrinsics {
 
     /// Deprojects pixel (u, v) at depth `z` metres into the optical frame.
     pub fn deproject(&self, u: Real, v: Real, z: Real) -> Point3 {
-        Point3::new((u - self.ppx) / self.fx * z, (v - self.ppy) / self.fy * z, z)
+        Point3::new(
+            (u - self.ppx) / self.fx * z,
+            (v - self.ppy) / self.fy * z,
+            z,
+        )
     }
 
     /// Projects a point of the optical frame to pixel coordinates, or `None` behind the camera.
     pub fn project(&self, p: &Point3) -> Option<(Real, Real)> {
-        (p.z > 0.0).then(|| (self.fx * p.x / p.z + self.ppx, self.fy * p.y / p.z + self.ppy))
+        (p.z > 0.0).then(|| {
+            (
+                self.fx * p.x / p.z + self.ppx,
+                self.fy * p.y / p.z + self.ppy,
+            )
+        })
     }
 
     /// True when (u, v) falls on the image (pixel centres at integers).

@@ -9,7 +9,17 @@ use std::fmt;
 
 /// One of the four straight edges of a rectangular plate, named as in the plate frame.
 #[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, schemars::JsonSchema,
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    Serialize,
+    Deserialize,
+    schemars::JsonSchema,
 )]
 #[serde(rename_all = "kebab-case")]
 pub enum PlateEdge {
@@ -200,12 +210,24 @@ mod tests {
 
     #[test]
     fn east_travel_has_south_edge_on_the_right() {
-        assert_eq!(Travel::East.side_of(PlateEdge::South), Some(EdgeSide::Right));
+        assert_eq!(
+            Travel::East.side_of(PlateEdge::South),
+            Some(EdgeSide::Right)
+        );
         assert_eq!(Travel::East.side_of(PlateEdge::North), Some(EdgeSide::Left));
         assert_eq!(Travel::East.side_of(PlateEdge::East), None);
-        assert_eq!(Travel::West.side_of(PlateEdge::North), Some(EdgeSide::Right));
-        assert_eq!(Travel::North.side_of(PlateEdge::East), Some(EdgeSide::Right));
-        assert_eq!(Travel::South.side_of(PlateEdge::West), Some(EdgeSide::Right));
+        assert_eq!(
+            Travel::West.side_of(PlateEdge::North),
+            Some(EdgeSide::Right)
+        );
+        assert_eq!(
+            Travel::North.side_of(PlateEdge::East),
+            Some(EdgeSide::Right)
+        );
+        assert_eq!(
+            Travel::South.side_of(PlateEdge::West),
+            Some(EdgeSide::Right)
+        );
     }
 
     #[test]

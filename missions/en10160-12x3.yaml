@@ -1,0 +1,30 @@
+# yaml-language-server: $schema=mission.schema.json
+# A 12 × 3 m, 40 mm plate to EN 10160: a 50 mm edge zone scanned along every edge (two probe
+# passes) and body lines along the length every 200 mm. The body spacing is the order's figure:
+# EN 10160's own is not verified here, so the planner insists it is given.
+name: en10160-12x3
+
+plate:
+  id: P-2024-0388
+  length_mm: 12000
+  width_mm: 3000
+  thickness_mm: 40
+  material: steel
+  grade: S460ML
+  heat_number: 7C2231
+
+pattern:
+  preset: en10160
+  body_spacing_mm: 200
+  body_direction: longitudinal
+  min_coverage_percent: 10
+
+probe:
+  plugin: sim-ut
+  footprint_width_mm: 30
+  y_mm: -200
+
+start:
+  edge: south
+  offset_mm: 250
+  distance_to_edge_ahead_mm: 11500

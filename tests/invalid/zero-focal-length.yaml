@@ -1,0 +1,18 @@
+# expect-field: crawler.camera.intrinsics.fx
+# expect-line: 18
+# expect-text: must be a positive number of pixels
+plate:
+  id: P-1
+  length_mm: 2000
+  width_mm: 1000
+  thickness_mm: 12
+  material: steel
+pattern:
+  preset: receipt-grid
+start:
+  edge: south
+  offset_mm: 250
+  distance_to_edge_ahead_mm: 1400
+crawler:
+  camera:
+    intrinsics: {width: 848, height: 480, fx: 0, fy: 426, ppx: 424, ppy: 240}
