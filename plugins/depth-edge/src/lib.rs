@@ -1,1 +1,444 @@
-//! Depth-edge localization.
+//! Depth-edge localization: from one depth frame, where is the crawler relative to the plate's
+//! edges? The paper's algorithm (Gilmour et al., Section III.A–B), made robust and fast.
+//!
+//! Per frame: [`level`] fits the plate plane and corrects the camera's real pitch and roll about
+//! its centre; then, in the default robust mode, [`scan`] finds the plate's end along image rows
+//! (parallel edge) and columns (edge ahead) with support on both sides, places each edge point on
+//! the levelled plate plane, and [`fit`] fits the edge lines robustly, weighted by the footprint
+//! of a pixel at its range. The `paper` mode runs Table 3's raster and two half-averages on the
+//! same levelled cloud instead ([`paper`]). Only the pixels that can land in the regions of
+//! interest are touched, and every buffer is reused: no heap allocation per frame once warm.
+//!
+//! A frame the localizer cannot vouch for is refused with a short reason; refusing is always
+//! better than a wrong number.
+
+pub mod config;
+pub mod fit;
+pub mod level;
+pub mod paper;
+pub mod scan;
+
+pub use config::{Config, Mode};
+
+use level::Levelled;
+use planner_sdk::math::Point3;
+use planner_sdk::{
+    DepthFrame, EdgeEstimate, EstimateQuality, Localization, LocalizationContext, Localizer,
+    PluginError, Refusal,
+};
+
+/// The plugin's name as missions refer to it.
+pub const NAME: &str = "depth-edge";
+
+/// The depth-edge localizer with its reused buffers.
+#[derive(Debug)]
+pub struct DepthEdge {
+    cfg: Config,
+    samples: Vec<(Point3, f64)>,
+    points: Vec<(f64, f64, f64)>,
+    scratch: Vec<f64>,
+    raster: paper::Raster,
+    best: Vec<f64>,
+    steps: Vec<(u32, f64)>,
+}
+
+fn refuse(reason: String, quality: Option<EstimateQuality>) -> Localization {
+    Localization::Refused(Refusal { reason, quality })
+}
+
+impl DepthEdge {
+    /// A localizer with these settings.
+    pub fn new(cfg: Config) -> Self {
+        DepthEdge {
+            cfg,
+            samples: Vec::with_capacity(8192),
+            points: Vec::with_capacity(1024),
+            scratch: Vec::with_capacity(1024),
+            raster: paper::Raster::default(),
+            best: Vec::with_capacity(256),
+            steps: Vec::with_capacity(1024),
+        }
+    }
+
+    /// A localizer from the mission's `config:` map as JSON text.
+    pub fn from_config_json(text: &str) -> Result<Self, PluginError> {
+        Config::from_json(text)
+            .map(DepthEdge::new)
+            .map_err(PluginError::Config)
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &Config {
+        &self.cfg
+    }
+
+    /// Clamped pixel column of a levelled point (the image border when it projects outside).
+    fn column(lv: &Levelled, p: Point3) -> Option<f64> {
+        lv.project(&p)
+            .map(|(u, _)| u.clamp(0.0, lv.k.width as f64 - 1.0))
+    }
+
+    /// Image row of the plate-plane point (x, y), clamped to the image.
+    fn row(lv: &Levelled, x: f64, y: f64) -> Option<f64> {
+        lv.project(&Point3::new(x, y, lv.plate_z))
+            .map(|(_, v)| v.clamp(0.0, lv.k.height as f64 - 1.0))
+    }
+
+    fn parallel_robust(
+        &mut self,
+        lv: &Levelled,
+        frame: &DepthFrame<'_>,
+        ctx: &LocalizationContext<'_>,
+        x0: f64,
+        x1: f64,
+    ) -> (scan::Seen, Option<fit::LineFit>) {
+        let cfg = &self.cfg;
+        let side = ctx.edge_side.sign();
+        let w = lv.k.width as usize;
+        let predict = ctx
+            .previous
+            .filter(|p| p.edge_side == ctx.edge_side)
+            .map(|p| {
+                let b = -p.skew.tan();
+                (side * p.parallel_distance * (1.0 + b * b).sqrt(), b)
+            });
+        let search = cfg.search_mm / 1000.0;
+        let mut seen = scan::Seen::default();
+        self.points.clear();
+        for v in 0..lv.k.height as usize {
+            let Some((pc, _)) = lv.on_plate(lv.k.ppx, v as f64) else {
+                continue;
+            };
+            if pc.x < x0 || pc.x > x1 {
+                continue;
+            }
+            let (y_in, y_out) = match predict {
+                Some((a, b)) => {
+                    let y = a + b * pc.x;
+                    (y - side * search, y + side * search)
+                }
+                None => (side * 0.02, side * cfg.lateral_range_mm / 1000.0),
+            };
+            let (Some(u_in), Some(u_out)) = (
+                Self::column(lv, Point3::new(pc.x, y_in, lv.plate_z)),
+                Self::column(lv, Point3::new(pc.x, y_out, lv.plate_z)),
+            ) else {
+                continue;
+            };
+            let step = if u_out >= u_in { 1 } else { -1 };
+            let n = (u_out - u_in).abs() as usize + 1;
+            let start = (u_in.round() as isize, v as isize);
+            let Some((ue, ve)) = scan::scan(lv, frame.data, w, start, (step, 0), n, &mut seen)
+            else {
+                continue;
+            };
+            if let Some((p, z)) = scan::edge_point(lv, ue, ve)
+                && p.x >= x0
+                && p.x <= x1
+                && side * p.y > 0.0
+            {
+                let footprint = z / lv.k.fx;
+                self.points.push((p.x, p.y, 1.0 / (footprint * footprint)));
+            }
+        }
+        let f = fit::robust_line(&self.points, 5e-4, &mut self.scratch);
+        (seen, f)
+    }
+
+    fn ahead_robust(
+        &mut self,
+        lv: &Levelled,
+        frame: &DepthFrame<'_>,
+        window: (f64, f64),
+    ) -> Option<f64> {
+        let cfg = &self.cfg;
+        let y0 = cfg.perpendicular_start_mm / 1000.0;
+        let y1 = y0 + cfg.perpendicular_segments as f64 * cfg.perpendicular_segment_mm / 1000.0;
+        let w = lv.k.width as usize;
+        let corners = [
+            (window.0, y0),
+            (window.0, y1),
+            (window.1, y0),
+            (window.1, y1),
+        ];
+        let (mut u_lo, mut u_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for (x, y) in corners {
+            let u = Self::column(lv, Point3::new(x, y, lv.plate_z))?;
+            u_lo = u_lo.min(u);
+            u_hi = u_hi.max(u);
+        }
+        let v_near = Self::row(lv, window.0, 0.5 * (y0 + y1))?;
+        let v_far = Self::row(lv, window.1, 0.5 * (y0 + y1))?;
+        let n = (v_near - v_far).abs() as usize + 1;
+        let step = if v_far <= v_near { -1 } else { 1 };
+        let mut seen = scan::Seen::default();
+        self.points.clear();
+        let mut along_sum = 0.0;
+        let mut u = u_lo.floor() as isize;
+        while u as f64 <= u_hi {
+            let start = (u, v_near.round() as isize);
+            if let Some((ue, ve)) = scan::step_scan(
+                lv,
+                frame.data,
+                w,
+                start,
+                (0, step),
+                n,
+                &mut seen,
+                &mut self.steps,
+            ) && let Some((p, z)) = scan::edge_point(lv, ue, ve)
+                && p.y >= y0
+                && p.y <= y1
+                && p.x >= window.0
+                && p.x <= window.1
+            {
+                let next = lv
+                    .on_plate(ue, ve + step as f64)
+                    .map_or(z / lv.k.fy, |(q, _)| (q - p).norm());
+                along_sum += next;
+                self.points.push((p.y, p.x, 1.0 / (next * next)));
+            }
+            u += 2;
+        }
+        if self.points.len() < cfg.min_ahead_points {
+            return None;
+        }
+        // Far ahead one image row spans centimetres of plate: the edge points are quantised to
+        // rows, so the fit's scale and the residual allowed grow with that footprint.
+        let footprint = along_sum / self.points.len() as f64;
+        let f = fit::robust_line(&self.points, 0.3 * footprint, &mut self.scratch)?;
+        let max = (cfg.max_line_residual_mm / 1000.0).max(0.6 * footprint);
+        (f.inliers >= cfg.min_ahead_points && f.residual <= max).then(|| f.distance())
+    }
+
+    fn localize_levelled(
+        &mut self,
+        lv: &Levelled,
+        frame: &DepthFrame<'_>,
+        ctx: &LocalizationContext<'_>,
+    ) -> Localization {
+        let cfg = self.cfg.clone();
+        let x0 = ctx.raster_start.unwrap_or(cfg.raster_start_mm / 1000.0);
+        let x1 = x0 + cfg.segments as f64 * cfg.segment_mm / 1000.0;
+        let mut quality = EstimateQuality {
+            plane_residual: lv.residual,
+            ..EstimateQuality::default()
+        };
+        // The plate must stand out of the noise over the whole raster.
+        if let Some(far) = lv.project(&Point3::new(x1, 0.0, lv.plate_z)).and(Some(
+            lv.rotation.transpose() * (Point3::new(x1, 0.0, lv.plate_z) - lv.centre),
+        )) {
+            let z = far.z;
+            // Plate and floor separate reliably while the noise is under a quarter of the
+            // thickness (the two are then four sigma apart).
+            if lv.sigma(z) > 0.25 * lv.thickness {
+                return refuse(
+                    format!(
+                        "plate {:.0} mm thick is within the depth noise at {:.1} m (σ = {:.1} mm > t/4)",
+                        lv.thickness * 1000.0,
+                        z,
+                        1000.0 * lv.sigma(z)
+                    ),
+                    Some(quality),
+                );
+            }
+        }
+        let side = ctx.edge_side.sign();
+        let (missing_fraction, line) = match cfg.mode {
+            Mode::Robust => {
+                let (seen, f) = self.parallel_robust(lv, frame, ctx, x0, x1);
+                (seen.missing as f64 / seen.pixels.max(1) as f64, f)
+            }
+            Mode::Paper => {
+                let (w, h) = (lv.k.width as usize, lv.k.height as usize);
+                let rows = match (Self::row(lv, x1, 0.0), Self::row(lv, x0, 0.0)) {
+                    (Some(a), Some(b)) => (a.min(b) as usize)..((a.max(b) as usize + 1).min(h)),
+                    _ => 0..0,
+                };
+                let lateral = cfg.lateral_range_mm / 1000.0;
+                let cols = match (
+                    Self::column(lv, Point3::new(x1, 0.0, lv.plate_z)),
+                    Self::column(lv, Point3::new(x0, side * lateral, lv.plate_z)),
+                ) {
+                    (Some(a), Some(b)) => (a.min(b) as usize)..((a.max(b) as usize + 1).min(w)),
+                    _ => 0..0,
+                };
+                let r = paper::ParallelRaster {
+                    x0,
+                    segment: cfg.segment_mm / 1000.0,
+                    segments: cfg.segments,
+                    section: cfg.section_mm / 1000.0,
+                    sections: (cfg.lateral_range_mm / cfg.section_mm).ceil() as usize,
+                    side,
+                };
+                let e = self
+                    .raster
+                    .parallel(lv, frame.data, w, rows, cols, &r, &mut self.points);
+                (
+                    e.missing as f64 / e.pixels.max(1) as f64,
+                    fit::half_averages(&self.points),
+                )
+            }
+        };
+        quality.missing_fraction = missing_fraction;
+        let Some(line) = line else {
+            return refuse(
+                format!("no parallel edge found ({} edge points)", self.points.len()),
+                Some(quality),
+            );
+        };
+        quality.edge_points = line.inliers as u32;
+        quality.line_residual = line.residual;
+        if cfg.mode == Mode::Robust {
+            let max_res = cfg.max_line_residual_mm / 1000.0;
+            if missing_fraction > cfg.max_missing_fraction {
+                return refuse(
+                    format!(
+                        "{:.0} % of the edge region has no depth (limit {:.0} %)",
+                        missing_fraction * 100.0,
+                        cfg.max_missing_fraction * 100.0
+                    ),
+                    Some(quality),
+                );
+            }
+            if line.inliers < cfg.min_edge_points {
+                return refuse(
+                    format!(
+                        "too few edge points ({} < {})",
+                        line.inliers, cfg.min_edge_points
+                    ),
+                    Some(quality),
+                );
+            }
+            let fraction = line.inliers as f64 / self.points.len().max(1) as f64;
+            if fraction < cfg.min_inlier_fraction {
+                return refuse(
+                    format!(
+                        "edge points disagree ({:.0} % on the line, need {:.0} %)",
+                        fraction * 100.0,
+                        cfg.min_inlier_fraction * 100.0
+                    ),
+                    Some(quality),
+                );
+            }
+            if line.residual > max_res {
+                return refuse(
+                    format!(
+                        "edge line residual {:.1} mm > {:.1} mm",
+                        line.residual * 1000.0,
+                        cfg.max_line_residual_mm
+                    ),
+                    Some(quality),
+                );
+            }
+            if line.a * side <= 0.0 {
+                return refuse(
+                    format!("edge found on the wrong side (expected {})", ctx.edge_side),
+                    Some(quality),
+                );
+            }
+        }
+        let parallel_distance = line.distance();
+        let skew = -line.b.atan();
+        // The edge ahead: around the previous estimate, or searched over the whole view.
+        let range = cfg.perpendicular_range_mm / 1000.0;
+        let far = (lv.max_range * lv.max_range - lv.centre.z * lv.centre.z)
+            .max(0.0)
+            .sqrt()
+            + lv.centre.x;
+        let window = match ctx.previous.and_then(|p| p.perpendicular_distance) {
+            Some(d) => (d - range, d + range),
+            None => (0.2, far),
+        };
+        let perpendicular_distance = match cfg.mode {
+            Mode::Robust => self.ahead_robust(lv, frame, window),
+            Mode::Paper => {
+                let (w, h) = (lv.k.width as usize, lv.k.height as usize);
+                let y0 = cfg.perpendicular_start_mm / 1000.0;
+                let y1 =
+                    y0 + cfg.perpendicular_segments as f64 * cfg.perpendicular_segment_mm / 1000.0;
+                let rows = match (Self::row(lv, window.1, 0.0), Self::row(lv, window.0, 0.0)) {
+                    (Some(a), Some(b)) => (a.min(b) as usize)..((a.max(b) as usize + 1).min(h)),
+                    _ => 0..0,
+                };
+                let cols = match (
+                    Self::column(lv, Point3::new(window.0, y1, lv.plate_z)),
+                    Self::column(lv, Point3::new(window.0, y0, lv.plate_z)),
+                ) {
+                    (Some(a), Some(b)) => (a.min(b) as usize)..((a.max(b) as usize + 1).min(w)),
+                    _ => 0..0,
+                };
+                paper::ahead(
+                    lv,
+                    frame.data,
+                    w,
+                    rows,
+                    cols,
+                    y0,
+                    cfg.perpendicular_segment_mm / 1000.0,
+                    cfg.perpendicular_segments,
+                    window,
+                    &mut self.best,
+                )
+            }
+        };
+        Localization::Estimate(EdgeEstimate {
+            edge_side: ctx.edge_side,
+            parallel_distance,
+            skew,
+            perpendicular_distance,
+            quality,
+        })
+    }
+}
+
+impl Localizer for DepthEdge {
+    fn name(&self) -> &str {
+        NAME
+    }
+
+    fn localize(
+        &mut self,
+        frame: &DepthFrame<'_>,
+        ctx: &LocalizationContext<'_>,
+    ) -> Result<Localization, PluginError> {
+        let k = frame.intrinsics;
+        let expected = k.width as usize * k.height as usize;
+        if frame.data.len() != expected {
+            return Ok(refuse(
+                format!(
+                    "frame has {} pixels, the camera's {}×{} needs {expected}",
+                    frame.data.len(),
+                    k.width,
+                    k.height
+                ),
+                None,
+            ));
+        }
+        if !(ctx.plate_thickness.is_finite() && ctx.plate_thickness > 0.0) {
+            return Err(PluginError::Config(format!(
+                "plate thickness {} m is not positive",
+                ctx.plate_thickness
+            )));
+        }
+        let lv = match level::level(
+            frame,
+            ctx.mount,
+            ctx.plate_thickness,
+            &self.cfg,
+            &mut self.samples,
+        ) {
+            Ok(lv) => lv,
+            Err(f) => {
+                return Ok(refuse(
+                    f.reason,
+                    f.residual.map(|r| EstimateQuality {
+                        plane_residual: r,
+                        ..EstimateQuality::default()
+                    }),
+                ));
+            }
+        };
+        Ok(self.localize_levelled(&lv, frame, ctx))
+    }
+}

@@ -110,7 +110,9 @@ pub struct Renderer {
 impl Renderer {
     /// A renderer whose noise is drawn from `seed`.
     pub fn new(seed: u64) -> Self {
-        Renderer { rng: Rng::new(seed) }
+        Renderer {
+            rng: Rng::new(seed),
+        }
     }
 
     /// Renders one frame into `out` (resized to width × height): Z16 values in depth units.
@@ -216,7 +218,8 @@ mod tests {
         // The bottom-right corner looks over the south edge (0.2 m to the right) onto the floor:
         // deeper than the plate-top intersection of the same ray.
         let corner = out[(k.height as usize - 1) * k.width as usize + k.width as usize - 1];
-        let d = shot().mount.optical_to_crawler() * Vector3::new((847.0 - k.ppx) / k.fx, (479.0 - k.ppy) / k.fy, 1.0);
+        let d = shot().mount.optical_to_crawler()
+            * Vector3::new((847.0 - k.ppx) / k.fx, (479.0 - k.ppy) / k.fy, 1.0);
         let top = -0.30 / d.z;
         assert!(corner as f64 / 1000.0 > top + 0.01, "{corner} vs {top}");
     }
@@ -228,12 +231,22 @@ mod tests {
             width: 1.0,
             thickness: 0.012,
         };
-        let t = truth(&scene, &Pose2::new(0.6, 0.2, 0.01), PlateEdge::South, Travel::East);
+        let t = truth(
+            &scene,
+            &Pose2::new(0.6, 0.2, 0.01),
+            PlateEdge::South,
+            Travel::East,
+        );
         assert!((t.parallel_distance - 0.2).abs() < 1e-12);
         assert!((t.perpendicular_distance - 1.4).abs() < 1e-12);
         assert!((t.skew - 0.01).abs() < 1e-12);
         assert_eq!(t.side, EdgeSide::Right);
-        let t = truth(&scene, &Pose2::new(1.4, 0.8, std::f64::consts::PI - 0.02), PlateEdge::North, Travel::West);
+        let t = truth(
+            &scene,
+            &Pose2::new(1.4, 0.8, std::f64::consts::PI - 0.02),
+            PlateEdge::North,
+            Travel::West,
+        );
         assert!((t.parallel_distance - 0.2).abs() < 1e-12);
         assert!((t.perpendicular_distance - 1.4).abs() < 1e-12);
         assert!((t.skew + 0.02).abs() < 1e-12);
@@ -274,7 +287,10 @@ mod tests {
             let model = zm * zm * p.subpixel / (k.fx * BASELINE);
             // Quantisation adds 1 mm/√12 in quadrature.
             let expected = (model * model + 1e-6 / 12.0).sqrt();
-            assert!((rms - expected).abs() < 0.25 * expected, "row {v}: rms {rms} vs {expected}");
+            assert!(
+                (rms - expected).abs() < 0.25 * expected,
+                "row {v}: rms {rms} vs {expected}"
+            );
         }
     }
 }

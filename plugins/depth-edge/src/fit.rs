@@ -1,0 +1,166 @@
+//! Line fits: a weighted robust fit (iteratively reweighted least squares with Tukey's biweight
+//! on a MAD scale) and the paper's two half-averages.
+
+/// A line `y = a + b·x` with its fit figures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LineFit {
+    /// Intercept, m.
+    pub a: f64,
+    /// Slope.
+    pub b: f64,
+    /// RMS residual of the inliers, m.
+    pub residual: f64,
+    /// Points within the inlier band.
+    pub inliers: usize,
+}
+
+impl LineFit {
+    /// Shortest distance from the origin to the line, m.
+    pub fn distance(&self) -> f64 {
+        self.a.abs() / (1.0 + self.b * self.b).sqrt()
+    }
+}
+
+fn weighted_ls(points: &[(f64, f64, f64)], weights: impl Fn(usize) -> f64) -> Option<(f64, f64)> {
+    let (mut sw, mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for (i, &(x, y, w0)) in points.iter().enumerate() {
+        let w = w0 * weights(i);
+        sw += w;
+        sx += w * x;
+        sy += w * y;
+        sxx += w * x * x;
+        sxy += w * x * y;
+    }
+    if sw <= 0.0 {
+        return None;
+    }
+    let (mx, my) = (sx / sw, sy / sw);
+    let vxx = sxx / sw - mx * mx;
+    if vxx <= 1e-12 {
+        return None;
+    }
+    let b = (sxy / sw - mx * my) / vxx;
+    Some((my - b * mx, b))
+}
+
+/// Robust weighted fit of `y = a + b·x` to (x, y, weight) points. `floor` is the least scale
+/// of the residuals, m (the quantisation of the measurement), and `scratch` a reused buffer.
+pub fn robust_line(
+    points: &[(f64, f64, f64)],
+    floor: f64,
+    scratch: &mut Vec<f64>,
+) -> Option<LineFit> {
+    let (mut a, mut b) = weighted_ls(points, |_| 1.0)?;
+    let mut scale = floor;
+    for _ in 0..8 {
+        scratch.clear();
+        scratch.extend(points.iter().map(|&(x, y, _)| (y - a - b * x).abs()));
+        let mid = scratch.len() / 2;
+        scratch.select_nth_unstable_by(mid, |p, q| p.total_cmp(q));
+        scale = (1.4826 * scratch[mid]).max(floor);
+        let c = 4.685 * scale;
+        let (na, nb) = weighted_ls(points, |i| {
+            let (x, y, _) = points[i];
+            let r = (y - a - b * x) / c;
+            if r.abs() >= 1.0 {
+                0.0
+            } else {
+                (1.0 - r * r).powi(2)
+            }
+        })?;
+        let done = (na - a).abs() < 1e-7 && (nb - b).abs() < 1e-9;
+        a = na;
+        b = nb;
+        if done {
+            break;
+        }
+    }
+    let band = 3.0 * scale;
+    let (mut n, mut ss) = (0usize, 0.0);
+    for &(x, y, _) in points {
+        let r = y - a - b * x;
+        if r.abs() <= band {
+            n += 1;
+            ss += r * r;
+        }
+    }
+    (n >= 2).then(|| LineFit {
+        a,
+        b,
+        residual: (ss / n as f64).sqrt(),
+        inliers: n,
+    })
+}
+
+/// The paper's fit: the points (in raster order) split in two halves, each averaged, and the
+/// line through the two averages.
+pub fn half_averages(points: &[(f64, f64, f64)]) -> Option<LineFit> {
+    if points.len() < 2 {
+        return None;
+    }
+    let half = points.len() / 2;
+    let mean = |s: &[(f64, f64, f64)]| {
+        let n = s.len() as f64;
+        (
+            s.iter().map(|p| p.0).sum::<f64>() / n,
+            s.iter().map(|p| p.1).sum::<f64>() / n,
+        )
+    };
+    let (x1, y1) = mean(&points[..half]);
+    let (x2, y2) = mean(&points[half..]);
+    if (x2 - x1).abs() < 1e-9 {
+        return None;
+    }
+    let b = (y2 - y1) / (x2 - x1);
+    let a = y1 - b * x1;
+    let ss: f64 = points
+        .iter()
+        .map(|&(x, y, _)| (y - a - b * x).powi(2))
+        .sum();
+    Some(LineFit {
+        a,
+        b,
+        residual: (ss / points.len() as f64).sqrt(),
+        inliers: points.len(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn robust_fit_ignores_outliers() {
+        let mut pts: Vec<(f64, f64, f64)> = (0..100)
+            .map(|i| {
+                let x = 0.3 + i as f64 * 0.006;
+                (x, -0.2 + 0.01 * x, 1.0)
+            })
+            .collect();
+        for i in (0..100).step_by(10) {
+            pts[i].1 += 0.05; // 10 % gross outliers
+        }
+        let f = robust_line(&pts, 1e-4, &mut Vec::new()).unwrap();
+        assert!(
+            (f.a + 0.2).abs() < 1e-6 && (f.b - 0.01).abs() < 1e-6,
+            "{f:?}"
+        );
+        assert_eq!(f.inliers, 90);
+        let h = half_averages(&pts).unwrap();
+        assert!(
+            (h.a + 0.2).abs() > 1e-3,
+            "the paper's averages are pulled by outliers"
+        );
+    }
+
+    #[test]
+    fn distance_is_perpendicular() {
+        let f = LineFit {
+            a: -0.2,
+            b: 1.0,
+            residual: 0.0,
+            inliers: 2,
+        };
+        assert!((f.distance() - 0.2 / 2f64.sqrt()).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,298 @@
+//! Per-frame levelling: fit the plate plane robustly (RANSAC on a sparse grid, then least
+//! squares), tell it from the floor one thickness lower by its distance from the camera, and
+//! correct the camera's real pitch and roll about the camera centre.
+//!
+//! The result, [`Levelled`], maps pixels into the levelled crawler frame, classifies them as
+//! plate, below the plate or other, and intersects pixel rays with the plate plane, which is
+//! what lets the robust mode place edges without the depth noise.
+
+use crate::config::Config;
+use planner_sdk::math::{Matrix3, Point3, Rotation3, Vector3};
+use planner_sdk::{CameraMount, DepthFrame, Intrinsics};
+
+/// D435 stereo baseline, m.
+const BASELINE: f64 = 0.050;
+/// Subpixel disparity error assumed for the noise model.
+const SUBPIXEL: f64 = 0.08;
+
+/// What a pixel shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Class {
+    /// No depth.
+    Missing,
+    /// On the plate top, within the noise.
+    Plate,
+    /// Well below the plate top: the floor beyond an edge.
+    Below,
+    /// Anything else: mixed pixels, reflections, objects.
+    Other,
+}
+
+/// The frame's geometry after levelling.
+#[derive(Debug, Clone, Copy)]
+pub struct Levelled {
+    /// Camera centre in the crawler frame, m.
+    pub centre: Point3,
+    /// Optical frame to levelled crawler frame.
+    pub rotation: Matrix3,
+    /// Height of the plate top in the levelled frame, m (≈ 0).
+    pub plate_z: f64,
+    /// The stream's intrinsics.
+    pub k: Intrinsics,
+    /// Plate thickness, m.
+    pub thickness: f64,
+    /// RMS distance of the plane's inliers from it, m.
+    pub residual: f64,
+    /// Angle between the plate normal and the nominal mount's vertical, radians.
+    pub tilt: f64,
+    /// Furthest depth trusted, m.
+    pub max_range: f64,
+}
+
+impl Levelled {
+    /// Depth noise (1 σ) at depth `z`, m.
+    pub fn sigma(&self, z: f64) -> f64 {
+        z * z * SUBPIXEL / (self.k.fx * BASELINE)
+    }
+
+    /// Half-width of the plate band at depth `z`: three sigma, at least 2 mm, and never more
+    /// than 45 % of the thickness so the floor stays out.
+    pub fn band(&self, z: f64) -> f64 {
+        (3.0 * self.sigma(z)).max(0.002).min(0.45 * self.thickness)
+    }
+
+    /// Direction of pixel (u, v) in the levelled frame, scaled so its optical z is 1.
+    #[inline]
+    pub fn ray(&self, u: f64, v: f64) -> Vector3 {
+        self.rotation
+            * Vector3::new(
+                (u - self.k.ppx) / self.k.fx,
+                (v - self.k.ppy) / self.k.fy,
+                1.0,
+            )
+    }
+
+    /// The pixel's point at depth `z` (optical), levelled crawler frame.
+    #[inline]
+    pub fn point(&self, u: f64, v: f64, z: f64) -> Point3 {
+        self.centre + self.ray(u, v) * z
+    }
+
+    /// Where the ray of (u, v) meets the plate plane, or `None` if it does not go down.
+    #[inline]
+    pub fn on_plate(&self, u: f64, v: f64) -> Option<(Point3, f64)> {
+        let d = self.ray(u, v);
+        if d.z >= -1e-9 {
+            return None;
+        }
+        let s = (self.plate_z - self.centre.z) / d.z;
+        Some((self.centre + d * s, s))
+    }
+
+    /// Pixel coordinates of a levelled crawler-frame point.
+    pub fn project(&self, p: &Point3) -> Option<(f64, f64)> {
+        let q = self.rotation.transpose() * (p - self.centre);
+        (q.z > 1e-6).then(|| {
+            (
+                self.k.fx * q.x / q.z + self.k.ppx,
+                self.k.fy * q.y / q.z + self.k.ppy,
+            )
+        })
+    }
+
+    /// Classifies a raw depth value at (u, v).
+    #[inline]
+    pub fn class(&self, u: f64, v: f64, raw: u16) -> Class {
+        if raw == 0 {
+            return Class::Missing;
+        }
+        let z = raw as f64 * self.k.depth_scale;
+        if z > self.max_range {
+            return Class::Missing;
+        }
+        let d = self.ray(u, v);
+        let dz = self.centre.z + z * d.z - self.plate_z;
+        if dz.abs() <= self.band(z) {
+            Class::Plate
+        } else if dz < -0.5 * self.thickness {
+            Class::Below
+        } else {
+            Class::Other
+        }
+    }
+}
+
+/// Why levelling failed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LevelFailure {
+    /// Short reason.
+    pub reason: String,
+    /// Plane residual, if a plane was fitted.
+    pub residual: Option<f64>,
+}
+
+/// A fixed stream of sample triplets, so that a frame always levels the same way.
+fn triplet(i: usize, n: usize) -> (usize, usize, usize) {
+    let mut x = (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03;
+    let mut next = || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x % n as u64) as usize
+    };
+    (next(), next(), next())
+}
+
+/// Levels one frame. `samples` is a reused buffer.
+pub fn level(
+    frame: &DepthFrame<'_>,
+    mount: &CameraMount,
+    thickness: f64,
+    cfg: &Config,
+    samples: &mut Vec<(Point3, f64)>,
+) -> Result<Levelled, LevelFailure> {
+    let k = *frame.intrinsics;
+    let (w, h) = (k.width as usize, k.height as usize);
+    let nominal = *mount.optical_to_crawler().matrix();
+    let c = mount.position;
+    let max_range = cfg.max_range_mm / 1000.0;
+    let mut lv = Levelled {
+        centre: c,
+        rotation: nominal,
+        plate_z: 0.0,
+        k,
+        thickness,
+        residual: 0.0,
+        tilt: 0.0,
+        max_range,
+    };
+    // A sparse grid over the lower part of the image, where the plate near the crawler is.
+    samples.clear();
+    let v0 = (h as f64 * 0.4) as usize;
+    for v in (v0..h).step_by(6) {
+        for u in (4..w.saturating_sub(4)).step_by(8) {
+            let raw = frame.data[v * w + u];
+            if raw == 0 {
+                continue;
+            }
+            let z = raw as f64 * k.depth_scale;
+            if z > 1.2_f64.min(max_range) {
+                continue;
+            }
+            samples.push((lv.point(u as f64, v as f64, z), z));
+        }
+    }
+    let n = samples.len();
+    if n < 30 {
+        return Err(LevelFailure {
+            reason: format!("no depth near the crawler ({n} samples)"),
+            residual: None,
+        });
+    }
+    let max_tilt = cfg.max_tilt_deg.to_radians();
+    let mut best: Option<(usize, Vector3, f64)> = None;
+    for i in 0..96 {
+        let (a, b, cc) = triplet(i, n);
+        if a == b || b == cc || a == cc {
+            continue;
+        }
+        let (p1, p2, p3) = (samples[a].0, samples[b].0, samples[cc].0);
+        let mut nrm = (p2 - p1).cross(&(p3 - p1));
+        let len = nrm.norm();
+        if len < 1e-9 {
+            continue;
+        }
+        nrm /= len;
+        if nrm.z < 0.0 {
+            nrm = -nrm;
+        }
+        if nrm.z.acos() > max_tilt + 0.02 {
+            continue;
+        }
+        let off = -nrm.dot(&p1.coords);
+        let inliers = samples
+            .iter()
+            .filter(|(p, z)| (nrm.dot(&p.coords) + off).abs() <= lv.band(*z))
+            .count();
+        if best.is_none_or(|(bi, _, _)| inliers > bi) {
+            best = Some((inliers, nrm, off));
+        }
+    }
+    let Some((count, nrm, off)) = best else {
+        return Err(LevelFailure {
+            reason: "no plate plane within the mount's tolerance".into(),
+            residual: None,
+        });
+    };
+    if count < 30 || count * 10 < n * 3 {
+        return Err(LevelFailure {
+            reason: format!("no plate plane ({count} of {n} samples fit)"),
+            residual: None,
+        });
+    }
+    // Least squares z = a + b·x + c·y on the inliers.
+    let mut m = Matrix3::zeros();
+    let mut rhs = Vector3::zeros();
+    for (p, z) in samples.iter() {
+        if (nrm.dot(&p.coords) + off).abs() <= lv.band(*z) {
+            let row = Vector3::new(1.0, p.x, p.y);
+            m += row * row.transpose();
+            rhs += row * p.z;
+        }
+    }
+    let coef = m.lu().solve(&rhs).ok_or_else(|| LevelFailure {
+        reason: "plate plane is degenerate".into(),
+        residual: None,
+    })?;
+    let norm = (1.0 + coef.y * coef.y + coef.z * coef.z).sqrt();
+    let nrm = Vector3::new(-coef.y, -coef.z, 1.0) / norm;
+    let mut off = -coef.x / norm;
+    let (mut ss, mut cnt) = (0.0, 0usize);
+    for (p, z) in samples.iter() {
+        let d = nrm.dot(&p.coords) + off;
+        if d.abs() <= lv.band(*z) {
+            ss += d * d;
+            cnt += 1;
+        }
+    }
+    let residual = (ss / cnt.max(1) as f64).sqrt();
+    // Distance of the camera centre above the plane: the camera height for the plate, one
+    // thickness more for the floor.
+    let mut dist = nrm.dot(&c.coords) + off;
+    if (dist - (c.z + thickness)).abs() < (dist - c.z).abs() {
+        off -= thickness;
+        dist -= thickness;
+    }
+    let tilt = nrm.z.clamp(-1.0, 1.0).acos();
+    if tilt > max_tilt {
+        return Err(LevelFailure {
+            reason: format!(
+                "plate plane tilted {:.1}° from the mount (limit {:.1}°)",
+                tilt.to_degrees(),
+                cfg.max_tilt_deg
+            ),
+            residual: Some(residual),
+        });
+    }
+    let _ = off;
+    // Solve for the mount's own pitch and roll that make the plate normal vertical: with the
+    // normal m seen in the mount's yaw-pitch-roll frame, roll = atan2(m_y, m_z) and
+    // pitch = atan2(−m_x, |(m_y, m_z)|). (The smallest rotation taking the normal to vertical
+    // would not do: a roll about the pitched optical axis also turns the view in yaw.)
+    let ypr = Rotation3::from_axis_angle(&Vector3::z_axis(), mount.yaw)
+        * Rotation3::from_axis_angle(&Vector3::y_axis(), mount.pitch)
+        * Rotation3::from_axis_angle(&Vector3::x_axis(), mount.roll);
+    let m = ypr.inverse() * nrm;
+    let roll = m.y.atan2(m.z);
+    let pitch = (-m.x).atan2(m.y.hypot(m.z));
+    let corrected = CameraMount {
+        pitch,
+        roll,
+        ..*mount
+    };
+    lv.rotation = *corrected.optical_to_crawler().matrix();
+    lv.plate_z = c.z - dist;
+    lv.residual = residual;
+    lv.tilt = tilt;
+    Ok(lv)
+}

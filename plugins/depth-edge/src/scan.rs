@@ -1,0 +1,182 @@
+//! The robust mode's edge extraction: scans along image rows (parallel edge) and columns (edge
+//! ahead) from the plate outward, and finds where the plate ends with support on both sides:
+//! a run of plate pixels, then pixels clearly below the plate (the floor) with almost no plate
+//! among them. The edge is placed halfway between the last plate pixel and the first floor
+//! pixel, on the levelled plate plane, so the depth noise does not move it.
+
+use crate::level::{Class, Levelled};
+use planner_sdk::math::Point3;
+
+/// Plate pixels needed in a run before an edge is believed.
+const MIN_RUN: usize = 4;
+/// Missing or odd pixels tolerated inside a plate run.
+const MAX_GAP: usize = 3;
+/// Pixels looked at beyond a candidate edge.
+const LOOK_AHEAD: usize = 10;
+/// Floor pixels needed among them.
+const MIN_FLOOR: usize = 4;
+/// Plate pixels tolerated among them (a stray flying pixel).
+const MAX_PLATE_AHEAD: usize = 1;
+
+/// Counters of what a scan saw.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct Seen {
+    /// Pixels looked at.
+    pub pixels: usize,
+    /// Of which with no depth.
+    pub missing: usize,
+}
+
+/// Scans `n` pixels from (u0, v0) in steps of (du, dv) and returns the sub-pixel position of
+/// the plate's end, if one is found with support.
+pub fn scan(
+    lv: &Levelled,
+    data: &[u16],
+    width: usize,
+    start: (isize, isize),
+    step: (isize, isize),
+    n: usize,
+    seen: &mut Seen,
+) -> Option<(f64, f64)> {
+    let height = data.len() / width;
+    let at = |i: usize| -> Option<(f64, f64, Class)> {
+        let u = start.0 + step.0 * i as isize;
+        let v = start.1 + step.1 * i as isize;
+        if u < 0 || v < 0 || u as usize >= width || v as usize >= height {
+            return None;
+        }
+        let raw = data[v as usize * width + u as usize];
+        Some((u as f64, v as f64, lv.class(u as f64, v as f64, raw)))
+    };
+    let mut run = 0usize;
+    let mut gap = 0usize;
+    let mut last_plate: Option<usize> = None;
+    let mut i = 0;
+    while i < n {
+        let Some((_, _, class)) = at(i) else { break };
+        seen.pixels += 1;
+        match class {
+            Class::Plate => {
+                if gap > MAX_GAP {
+                    run = 0;
+                }
+                run += 1;
+                gap = 0;
+                last_plate = Some(i);
+            }
+            Class::Missing => {
+                seen.missing += 1;
+                gap += 1;
+            }
+            Class::Below | Class::Other => {
+                if run >= MIN_RUN && class == Class::Below {
+                    let (mut plate, mut floor, mut first_floor) = (0, 0, i);
+                    for j in i..(i + LOOK_AHEAD).min(n) {
+                        match at(j).map(|p| p.2) {
+                            Some(Class::Plate) => plate += 1,
+                            Some(Class::Below) => {
+                                if floor == 0 {
+                                    first_floor = j;
+                                }
+                                floor += 1;
+                            }
+                            _ => {}
+                        }
+                    }
+                    if plate <= MAX_PLATE_AHEAD && floor >= MIN_FLOOR {
+                        let lp = last_plate? as f64;
+                        let t = 0.5 * (lp + first_floor as f64);
+                        return Some((
+                            start.0 as f64 + step.0 as f64 * t,
+                            start.1 as f64 + step.1 as f64 * t,
+                        ));
+                    }
+                }
+                gap += 1;
+            }
+        }
+        if gap > MAX_GAP {
+            run = 0;
+        }
+        i += 1;
+    }
+    None
+}
+
+/// The plate-plane point of sub-pixel (u, v), with its range.
+pub fn edge_point(lv: &Levelled, u: f64, v: f64) -> Option<(Point3, f64)> {
+    lv.on_plate(u, v)
+}
+
+/// Samples on each side of a step needed to believe it.
+const MIN_SIDE: usize = 6;
+
+/// Scans like [`scan`] but finds the plate's end as the best single step from the plate level
+/// to the floor level (least squares over the whole scan line), which stays reliable where
+/// the depth noise approaches the plate's thickness. `buf` is a reused buffer.
+#[allow(clippy::too_many_arguments)]
+pub fn step_scan(
+    lv: &Levelled,
+    data: &[u16],
+    width: usize,
+    start: (isize, isize),
+    step: (isize, isize),
+    n: usize,
+    seen: &mut Seen,
+    buf: &mut Vec<(u32, f64)>,
+) -> Option<(f64, f64)> {
+    let height = data.len() / width;
+    let t = lv.thickness;
+    buf.clear();
+    for i in 0..n {
+        let u = start.0 + step.0 * i as isize;
+        let v = start.1 + step.1 * i as isize;
+        if u < 0 || v < 0 || u as usize >= width || v as usize >= height {
+            break;
+        }
+        seen.pixels += 1;
+        let raw = data[v as usize * width + u as usize];
+        let z = raw as f64 * lv.k.depth_scale;
+        if raw == 0 || z > lv.max_range {
+            seen.missing += 1;
+            continue;
+        }
+        let d = lv.ray(u as f64, v as f64);
+        let dz = lv.centre.z + z * d.z - lv.plate_z;
+        // Clamp so that reflections and objects weigh no more than a wrong level would.
+        buf.push((i as u32, dz.clamp(-1.5 * t, 0.5 * t)));
+    }
+    let m = buf.len();
+    if m < 2 * MIN_SIDE {
+        return None;
+    }
+    let total_floor: f64 = buf.iter().map(|(_, dz)| (dz + t) * (dz + t)).sum();
+    let (mut plate_ss, mut floor_ss) = (0.0, total_floor);
+    let mut best: Option<(f64, usize)> = None;
+    for k in 0..m {
+        if k >= MIN_SIDE && m - k >= MIN_SIDE {
+            let cost = plate_ss + floor_ss;
+            if best.is_none_or(|(c, _)| cost < c) {
+                best = Some((cost, k));
+            }
+        }
+        let dz = buf[k].1;
+        plate_ss += dz * dz;
+        floor_ss -= (dz + t) * (dz + t);
+    }
+    let (_, k) = best?;
+    // Support: the samples next to the step sit at the plate and floor levels.
+    let near = MIN_SIDE.min(k).min(m - k);
+    let mean = |s: &[(u32, f64)]| s.iter().map(|p| p.1).sum::<f64>() / s.len() as f64;
+    let before = mean(&buf[k - near..k]);
+    let after = mean(&buf[k..k + near]);
+    let tol = t / 3.0;
+    if before.abs() > tol || (after + t).abs() > tol {
+        return None;
+    }
+    let at = 0.5 * (buf[k - 1].0 as f64 + buf[k].0 as f64);
+    Some((
+        start.0 as f64 + step.0 as f64 * at,
+        start.1 as f64 + step.1 as f64 * at,
+    ))
+}

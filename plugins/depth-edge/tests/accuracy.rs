@@ -1,0 +1,222 @@
+//! The paper's static protocol on rendered frames (seeded, deterministic): the robust mode's
+//! accuracy targets asserted with a margin, refusal where the frame cannot be trusted, and the
+//! paper mode's figures beside the robust mode's on the same frames.
+
+mod common;
+
+use common::*;
+use planner_depth_edge::Mode;
+use planner_scene::{Renderer, Scene, Shot, profile, truth};
+use planner_sdk::{EdgeSide, Intrinsics, Localization, PlateEdge, Pose2, Travel};
+
+const SEEDS: [u64; 3] = [1, 2, 3];
+
+/// Targets for the robust mode on steel at 240 lux (the paper measured 3.7 mm / 0.10° on real
+/// hardware): parallel ≤ 2 mm, skew ≤ 0.1°, edge ahead ≤ 5 mm. Asserted with a margin: the
+/// measured figures must be within 70 % of each target.
+#[test]
+fn robust_mode_meets_the_targets_on_steel_at_240_lux() {
+    let p = profile_named("steel-240lux");
+    for seed in SEEDS {
+        let e = protocol(&p, Mode::Robust, seed);
+        assert_eq!(e.refused, 0, "seed {seed}: every steel frame is usable");
+        assert!(
+            rmse(&e.parallel) * 1e3 <= 0.7 * 2.0,
+            "seed {seed}: parallel {:.2} mm",
+            rmse(&e.parallel) * 1e3
+        );
+        assert!(
+            rmse(&e.skew).to_degrees() <= 0.7 * 0.1,
+            "seed {seed}: skew {:.3}°",
+            rmse(&e.skew).to_degrees()
+        );
+        assert!(
+            e.perpendicular.len() >= 16,
+            "seed {seed}: edge ahead found in {} of 20",
+            e.perpendicular.len()
+        );
+        assert!(
+            rmse(&e.perpendicular) * 1e3 <= 0.8 * 5.0,
+            "seed {seed}: ahead {:.2} mm",
+            rmse(&e.perpendicular) * 1e3
+        );
+    }
+}
+
+/// On every profile, no frame with an error above 20 mm is reported as valid.
+#[test]
+fn no_profile_yields_a_reported_error_above_20_mm() {
+    for p in profile::PROFILES {
+        for seed in SEEDS {
+            let e = protocol(&p, Mode::Robust, seed);
+            assert!(
+                e.worst_reported <= 0.020,
+                "{} seed {seed}: a reported error of {:.1} mm",
+                p.name,
+                e.worst_reported * 1e3
+            );
+        }
+    }
+}
+
+#[test]
+fn polished_aluminium_is_refused() {
+    let p = profile_named("aluminium-218lux");
+    for seed in SEEDS {
+        let e = protocol(&p, Mode::Robust, seed);
+        assert_eq!(
+            e.refused,
+            20,
+            "seed {seed}: {} aluminium frames were reported",
+            20 - e.refused
+        );
+        // The paper's raster reports them, badly (the paper saw 202.9 mm RMSE).
+        let paper = protocol(&p, Mode::Paper, seed);
+        assert!(
+            rmse(&paper.parallel) > 0.05,
+            "paper mode on aluminium: {:.1} mm",
+            rmse(&paper.parallel) * 1e3
+        );
+    }
+}
+
+/// Table 4's columns for both modes on the same frames, printed (`--nocapture`), and the robust
+/// mode better than the paper's on every steel profile.
+#[test]
+fn robust_beats_the_papers_raster_on_the_same_frames() {
+    println!(
+        "{:<18} {:>22} {:>22}",
+        "profile", "robust edge/skew/ahead", "paper edge/skew/ahead"
+    );
+    for p in profile::PROFILES {
+        let r = protocol(&p, Mode::Robust, 1);
+        let q = protocol(&p, Mode::Paper, 1);
+        let fmt = |e: &Errors| {
+            if e.parallel.is_empty() {
+                format!("refused {}/20", e.refused)
+            } else {
+                format!(
+                    "{:.1} mm {:.2}° {:.1} mm",
+                    rmse(&e.parallel) * 1e3,
+                    rmse(&e.skew).to_degrees(),
+                    rmse(&e.perpendicular) * 1e3
+                )
+            }
+        };
+        println!("{:<18} {:>22} {:>22}", p.name, fmt(&r), fmt(&q));
+        if p.name.starts_with("steel") {
+            assert!(rmse(&r.parallel) < rmse(&q.parallel));
+            assert!(rmse(&r.skew) < rmse(&q.skew));
+        }
+    }
+}
+
+#[test]
+fn a_frame_with_no_plate_is_refused() {
+    // The crawler set down beyond the plate: the camera sees floor only.
+    let scene = Scene {
+        length: 0.05,
+        width: 0.05,
+        thickness: 0.012,
+    };
+    let shot = Shot {
+        pose: Pose2::new(3.0, 3.0, 0.0),
+        mount: nominal_mount(),
+        intrinsics: Intrinsics::D435_848X480,
+    };
+    let mut data = Vec::new();
+    Renderer::new(1).render(&scene, &shot, &profile_named("steel-240lux"), &mut data);
+    let p = Placement {
+        shot,
+        truth: truth(&scene, &shot.pose, PlateEdge::South, Travel::East),
+    };
+    let mut loc = localizer(Mode::Robust);
+    match localize(&mut loc, &data, &p, EdgeSide::Right) {
+        Localization::Refused(r) => assert!(r.reason.contains("edge"), "{}", r.reason),
+        Localization::Estimate(e) => panic!("reported {e:?} with no plate in view"),
+    }
+    // And an empty frame.
+    let zeros = vec![0u16; data.len()];
+    match localize(&mut loc, &zeros, &p, EdgeSide::Right) {
+        Localization::Refused(r) => assert!(r.reason.contains("no depth"), "{}", r.reason),
+        Localization::Estimate(e) => panic!("reported {e:?} from an empty frame"),
+    }
+}
+
+#[test]
+fn left_edge_side_mirrors_the_right() {
+    // Heading west along the north edge of the paper plate: the edge is on the right. Heading
+    // east 200 mm below the north edge: it is on the left.
+    let scene = paper_scene();
+    let mut data = Vec::new();
+    let mut loc = localizer(Mode::Robust);
+    for (pose, edge, travel, side) in [
+        (
+            Pose2::new(0.6, 0.8, 0.01),
+            PlateEdge::North,
+            Travel::East,
+            EdgeSide::Left,
+        ),
+        (
+            Pose2::new(1.4, 0.8, std::f64::consts::PI + 0.01),
+            PlateEdge::North,
+            Travel::West,
+            EdgeSide::Right,
+        ),
+    ] {
+        let shot = Shot {
+            pose,
+            mount: nominal_mount(),
+            intrinsics: Intrinsics::D435_848X480,
+        };
+        Renderer::new(5).render(&scene, &shot, &profile_named("steel-240lux"), &mut data);
+        let t = truth(&scene, &pose, edge, travel);
+        assert_eq!(t.side, side);
+        let p = Placement { shot, truth: t };
+        match localize(&mut loc, &data, &p, side) {
+            Localization::Estimate(e) => {
+                assert!(
+                    (e.parallel_distance - t.parallel_distance).abs() < 2e-3,
+                    "{side}: {e:?} vs {t:?}"
+                );
+                assert!(
+                    (e.skew - t.skew).abs() < 0.2f64.to_radians(),
+                    "{side}: skew {} vs {}",
+                    e.skew,
+                    t.skew
+                );
+                assert_eq!(e.edge_side, side);
+            }
+            Localization::Refused(r) => panic!("{side}: refused: {}", r.reason),
+        }
+    }
+}
+
+#[test]
+fn noise_free_frames_give_the_edge_line_within_half_a_millimetre() {
+    let scene = paper_scene();
+    let mut loc = localizer(Mode::Robust);
+    let mut data = Vec::new();
+    let (mut par, mut skew) = (Vec::new(), Vec::new());
+    for p in placements(11, 12, Intrinsics::D435_848X480) {
+        Renderer::render_exact(&scene, &p.shot, &mut data);
+        match localize(&mut loc, &data, &p, EdgeSide::Right) {
+            Localization::Estimate(e) => {
+                par.push(e.parallel_distance - p.truth.parallel_distance);
+                skew.push(e.skew - p.truth.skew);
+            }
+            Localization::Refused(r) => panic!("noise-free frame refused: {}", r.reason),
+        }
+    }
+    let worst_par = par.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+    assert!(
+        worst_par <= 0.5e-3,
+        "worst parallel error {:.3} mm",
+        worst_par * 1e3
+    );
+    assert!(
+        rmse(&skew).to_degrees() <= 0.02,
+        "skew RMSE {:.4}°",
+        rmse(&skew).to_degrees()
+    );
+}
