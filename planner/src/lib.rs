@@ -5,9 +5,12 @@
 //! joined by transits ([`transit`]) in an order chosen on a graph ([`sequence`]), and the result
 //! is a [`plan::Plan`] with its coverage ([`coverage`]), written for people and machines
 //! ([`output`]). What the camera can see, and so how far from an edge the crawler can follow it,
-//! is in [`view`].
+//! is in [`view`]. Depth frames on disk ([`depth_png`]) and camera files ([`camera_file`]) are
+//! read for `planner localize`.
 
+pub mod camera_file;
 pub mod coverage;
+pub mod depth_png;
 pub mod legs;
 pub mod mission;
 pub mod output;

@@ -1,7 +1,9 @@
 //! Command-line parsing and dispatch; one module per subcommand. Errors are reported for
 //! people here, with anyhow; the library returns typed errors.
 
+mod localize;
 mod plan;
+mod render;
 mod schema;
 mod validate;
 
@@ -27,6 +29,10 @@ enum Command {
     Plan(plan::Args),
     /// Print the JSON Schema of mission files (for editor completion).
     Schema(schema::Args),
+    /// Localize the crawler against the plate edges in depth frames (16-bit PNGs).
+    Localize(localize::Args),
+    /// Write synthetic depth frames of the paper's static protocol, a camera file and the truth.
+    Render(render::Args),
 }
 
 /// Runs the command line.
@@ -36,12 +42,32 @@ pub fn main() -> ExitCode {
         Command::Validate(a) => validate::run(a),
         Command::Plan(a) => plan::run(a),
         Command::Schema(a) => schema::run(a),
+        Command::Localize(a) => localize::run(a),
+        Command::Render(a) => render::run(a),
     };
     match result {
         Ok(code) => code,
+        // A reader that stopped reading (`planner localize ... | head`) is not an error.
+        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
         }
     }
+}
+
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
+
+/// Writes one line to standard output, returning the error (a closed pipe included) instead of
+/// panicking as `println!` would.
+pub fn out(line: &str) -> std::io::Result<()> {
+    use std::io::Write;
+    let mut o = std::io::stdout().lock();
+    o.write_all(line.as_bytes())?;
+    o.write_all(b"\n")
 }

@@ -34,7 +34,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let plan = planner::plan(&m);
     let json_to_stdout = a.json.as_deref() == Some(Path::new("-"));
     if !a.quiet && !json_to_stdout {
-        print!("{}", table::render(&plan));
+        super::out(table::render(&plan).trim_end())?;
     }
     if let Some(path) = &a.json {
         let text = serde_json::to_string_pretty(&json::to_json(&plan))? + "\n";

@@ -47,6 +47,10 @@ pub struct Levelled {
     pub tilt: f64,
     /// Furthest depth trusted, m.
     pub max_range: f64,
+    /// The camera's real pitch found by levelling, radians (positive looks down).
+    pub pitch: f64,
+    /// The camera's real roll found by levelling, radians.
+    pub roll: f64,
 }
 
 impl Levelled {
@@ -151,6 +155,7 @@ pub fn level(
     cfg: &Config,
     samples: &mut Vec<(Point3, f64)>,
 ) -> Result<Levelled, LevelFailure> {
+    // Each sample is kept with its plate band (the tolerance at its depth).
     let k = *frame.intrinsics;
     let (w, h) = (k.width as usize, k.height as usize);
     let nominal = *mount.optical_to_crawler().matrix();
@@ -165,6 +170,8 @@ pub fn level(
         residual: 0.0,
         tilt: 0.0,
         max_range,
+        pitch: mount.pitch,
+        roll: mount.roll,
     };
     // A sparse grid over the lower part of the image, where the plate near the crawler is.
     samples.clear();
@@ -179,7 +186,7 @@ pub fn level(
             if z > 1.2_f64.min(max_range) {
                 continue;
             }
-            samples.push((lv.point(u as f64, v as f64, z), z));
+            samples.push((lv.point(u as f64, v as f64, z), lv.band(z)));
         }
     }
     let n = samples.len();
@@ -191,7 +198,9 @@ pub fn level(
     }
     let max_tilt = cfg.max_tilt_deg.to_radians();
     let mut best: Option<(usize, Vector3, f64)> = None;
-    for i in 0..96 {
+    // Hypotheses are scored on every third sample (the plane is refined on all of them below):
+    // with the plate filling most of the view, 48 triplets find it with near certainty.
+    for i in 0..48 {
         let (a, b, cc) = triplet(i, n);
         if a == b || b == cc || a == cc {
             continue;
@@ -212,8 +221,10 @@ pub fn level(
         let off = -nrm.dot(&p1.coords);
         let inliers = samples
             .iter()
-            .filter(|(p, z)| (nrm.dot(&p.coords) + off).abs() <= lv.band(*z))
-            .count();
+            .step_by(3)
+            .filter(|(p, band)| (nrm.dot(&p.coords) + off).abs() <= *band)
+            .count()
+            * 3;
         if best.is_none_or(|(bi, _, _)| inliers > bi) {
             best = Some((inliers, nrm, off));
         }
@@ -233,8 +244,8 @@ pub fn level(
     // Least squares z = a + b·x + c·y on the inliers.
     let mut m = Matrix3::zeros();
     let mut rhs = Vector3::zeros();
-    for (p, z) in samples.iter() {
-        if (nrm.dot(&p.coords) + off).abs() <= lv.band(*z) {
+    for (p, band) in samples.iter() {
+        if (nrm.dot(&p.coords) + off).abs() <= *band {
             let row = Vector3::new(1.0, p.x, p.y);
             m += row * row.transpose();
             rhs += row * p.z;
@@ -248,9 +259,9 @@ pub fn level(
     let nrm = Vector3::new(-coef.y, -coef.z, 1.0) / norm;
     let mut off = -coef.x / norm;
     let (mut ss, mut cnt) = (0.0, 0usize);
-    for (p, z) in samples.iter() {
+    for (p, band) in samples.iter() {
         let d = nrm.dot(&p.coords) + off;
-        if d.abs() <= lv.band(*z) {
+        if d.abs() <= *band {
             ss += d * d;
             cnt += 1;
         }
@@ -291,8 +302,135 @@ pub fn level(
         ..*mount
     };
     lv.rotation = *corrected.optical_to_crawler().matrix();
+    lv.pitch = pitch;
+    lv.roll = roll;
     lv.plate_z = c.z - dist;
     lv.residual = residual;
     lv.tilt = tilt;
     Ok(lv)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use planner_scene::{Renderer, Scene, Shot, tilted};
+    use planner_sdk::Pose2;
+
+    fn mount() -> CameraMount {
+        CameraMount {
+            position: Point3::new(0.05, 0.0, 0.30),
+            yaw: 0.0,
+            pitch: 30f64.to_radians(),
+            roll: 0.0,
+        }
+    }
+
+    fn nominal(k: Intrinsics) -> Levelled {
+        let m = mount();
+        Levelled {
+            centre: m.position,
+            rotation: *m.optical_to_crawler().matrix(),
+            plate_z: 0.0,
+            k,
+            thickness: 0.012,
+            residual: 0.0,
+            tilt: 0.0,
+            max_range: 2.0,
+            pitch: m.pitch,
+            roll: 0.0,
+        }
+    }
+
+    #[test]
+    fn deprojection_matches_hand_computed_pixels() {
+        let lv = nominal(Intrinsics::D435_848X480);
+        // The principal point at 0.600 m looks 30° down: 0.600·cos30° = 0.5196 m ahead of the
+        // camera (x = 0.05 + 0.5196), 0.600·sin30° = 0.300 m below it (z = 0).
+        let p = lv.point(424.0, 240.0, 0.6);
+        assert!((p - Point3::new(0.569_615, 0.0, 0.0)).norm() < 1e-6, "{p}");
+        // 213 px right of centre is (213/426)·Z = 0.5·Z to the right: y = −0.3 at Z = 0.6.
+        let p = lv.point(637.0, 240.0, 0.6);
+        assert!(
+            (p.y + 0.3).abs() < 1e-9 && (p.x - 0.569_615).abs() < 1e-6,
+            "{p}"
+        );
+        // 100 px below centre at Z = 1: optical (0, 100/426, 1) rotated 30° down.
+        let p = lv.point(424.0, 340.0, 1.0);
+        let (yo, c, s) = (
+            100.0 / 426.0,
+            30f64.to_radians().cos(),
+            30f64.to_radians().sin(),
+        );
+        assert!((p.x - (0.05 + c - yo * s)).abs() < 1e-9);
+        assert!((p.z - (0.30 - s - yo * c)).abs() < 1e-9);
+        // And the plate-plane intersection of that ray lands at z = 0.
+        let (q, _) = lv.on_plate(424.0, 340.0).unwrap();
+        assert!(q.z.abs() < 1e-12);
+    }
+
+    #[test]
+    fn levelling_recovers_a_known_pitch_and_roll() {
+        let scene = Scene {
+            length: 3.0,
+            width: 3.0,
+            thickness: 0.012,
+        };
+        let k = Intrinsics::D435_848X480;
+        let mut samples = Vec::new();
+        let mut data = Vec::new();
+        for (dp, dr) in [(2.0, 1.0), (-2.0, -1.0), (1.3, -0.6), (0.0, 0.0)] {
+            let shot = Shot {
+                pose: Pose2::new(1.0, 1.5, 0.0),
+                mount: tilted(&mount(), f64::to_radians(dp), f64::to_radians(dr)),
+                intrinsics: k,
+            };
+            Renderer::render_exact(&scene, &shot, &mut data);
+            let frame = DepthFrame {
+                data: &data,
+                intrinsics: &k,
+                time_s: 0.0,
+            };
+            let lv = level(&frame, &mount(), 0.012, &Config::default(), &mut samples).unwrap();
+            assert!(
+                (lv.pitch.to_degrees() - (30.0 + dp)).abs() < 0.03,
+                "pitch {} for {dp}",
+                lv.pitch.to_degrees()
+            );
+            assert!(
+                (lv.roll.to_degrees() - dr).abs() < 0.03,
+                "roll {} for {dr}",
+                lv.roll.to_degrees()
+            );
+            assert!(lv.plate_z.abs() < 1e-3, "plate at {}", lv.plate_z);
+        }
+    }
+
+    #[test]
+    fn the_floor_is_not_taken_for_the_plate() {
+        // Crawler 150 mm from the edge looking across it: much of the lower image is floor.
+        let scene = Scene {
+            length: 3.0,
+            width: 1.0,
+            thickness: 0.012,
+        };
+        let k = Intrinsics::D435_848X480;
+        let shot = Shot {
+            pose: Pose2::new(1.0, 0.15, -0.5),
+            mount: mount(),
+            intrinsics: k,
+        };
+        let mut data = Vec::new();
+        Renderer::render_exact(&scene, &shot, &mut data);
+        let frame = DepthFrame {
+            data: &data,
+            intrinsics: &k,
+            time_s: 0.0,
+        };
+        let lv = level(&frame, &mount(), 0.012, &Config::default(), &mut Vec::new()).unwrap();
+        assert!(
+            lv.plate_z.abs() < 1e-3,
+            "plate plane put at {} m",
+            lv.plate_z
+        );
+    }
 }

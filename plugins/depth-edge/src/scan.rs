@@ -153,14 +153,13 @@ pub fn step_scan(
     let total_floor: f64 = buf.iter().map(|(_, dz)| (dz + t) * (dz + t)).sum();
     let (mut plate_ss, mut floor_ss) = (0.0, total_floor);
     let mut best: Option<(f64, usize)> = None;
-    for k in 0..m {
+    for (k, &(_, dz)) in buf.iter().enumerate() {
         if k >= MIN_SIDE && m - k >= MIN_SIDE {
             let cost = plate_ss + floor_ss;
             if best.is_none_or(|(c, _)| cost < c) {
                 best = Some((cost, k));
             }
         }
-        let dz = buf[k].1;
         plate_ss += dz * dz;
         floor_ss -= (dz + t) * (dz + t);
     }

@@ -129,6 +129,8 @@ fn a_frame_with_no_plate_is_refused() {
     let p = Placement {
         shot,
         truth: truth(&scene, &shot.pose, PlateEdge::South, Travel::East),
+        pitch_error: 0.0,
+        roll_error: 0.0,
     };
     let mut loc = localizer(Mode::Robust);
     match localize(&mut loc, &data, &p, EdgeSide::Right) {
@@ -172,7 +174,12 @@ fn left_edge_side_mirrors_the_right() {
         Renderer::new(5).render(&scene, &shot, &profile_named("steel-240lux"), &mut data);
         let t = truth(&scene, &pose, edge, travel);
         assert_eq!(t.side, side);
-        let p = Placement { shot, truth: t };
+        let p = Placement {
+            shot,
+            truth: t,
+            pitch_error: 0.0,
+            roll_error: 0.0,
+        };
         match localize(&mut loc, &data, &p, side) {
             Localization::Estimate(e) => {
                 assert!(

@@ -8,9 +8,11 @@
 //! quantities a localizer should report.
 
 pub mod profile;
+pub mod protocol;
 pub mod rng;
 
 pub use profile::{PROFILES, Profile};
+pub use protocol::{Placement, paper_plate, placements, reference_mount};
 pub use rng::Rng;
 
 use planner_sdk::math::{Point2, Point3, Real, Vector3};
@@ -31,10 +33,6 @@ pub struct Scene {
 }
 
 impl Scene {
-    fn contains(&self, p: Point2) -> bool {
-        p.x >= 0.0 && p.x <= self.length && p.y >= 0.0 && p.y <= self.width
-    }
-
     /// Distance from `p` to the nearest plate edge (negative outside), m.
     fn edge_distance(&self, p: Point2) -> Real {
         let inside = (p.x).min(self.length - p.x).min(p.y).min(self.width - p.y);

@@ -3,64 +3,32 @@
 #![allow(dead_code)]
 
 use planner_depth_edge::{Config, DepthEdge, Mode};
-use planner_scene::{Profile, Renderer, Scene, Shot, Truth, profile, tilted, truth};
-use planner_sdk::math::Point3;
+use planner_scene::{Profile, Renderer, Scene, Truth, profile};
 use planner_sdk::{
     CameraMount, DepthFrame, EdgeEstimate, EdgeSide, Intrinsics, Localization, LocalizationContext,
-    Localizer, PlateEdge, Pose2, Travel,
+    Localizer,
 };
 
 pub fn nominal_mount() -> CameraMount {
-    CameraMount {
-        position: Point3::new(0.05, 0.0, 0.30),
-        yaw: 0.0,
-        pitch: 30f64.to_radians(),
-        roll: 0.0,
-    }
+    planner_scene::reference_mount()
 }
 
 pub fn paper_scene() -> Scene {
-    Scene {
-        length: 2.0,
-        width: 1.0,
-        thickness: 0.012,
-    }
+    planner_scene::paper_plate()
 }
 
-/// One placement of the static protocol: the shot, and what the localizer should say.
-pub struct Placement {
-    pub shot: Shot,
-    pub truth: Truth,
-}
+pub use planner_scene::Placement;
 
-/// The paper's static protocol: 20 placements near 200 mm from the parallel (south) edge and
-/// 1400 mm from the edge ahead (east), jittered ±20 mm, yaw ±2°, true pitch ±1° and roll ±0.5°
-/// off the mount.
+/// The paper's static protocol with the edge on the right (see `planner_scene::placements`).
 pub fn placements(seed: u64, n: usize, intrinsics: Intrinsics) -> Vec<Placement> {
-    let mut rng = planner_scene::Rng::new(seed);
-    let scene = paper_scene();
-    (0..n)
-        .map(|_| {
-            let pose = Pose2::new(
-                0.6 + rng.range(-0.02, 0.02),
-                0.2 + rng.range(-0.02, 0.02),
-                rng.range(-2.0, 2.0).to_radians(),
-            );
-            let mount = tilted(
-                &nominal_mount(),
-                rng.range(-1.0, 1.0).to_radians(),
-                rng.range(-0.5, 0.5).to_radians(),
-            );
-            Placement {
-                shot: Shot {
-                    pose,
-                    mount,
-                    intrinsics,
-                },
-                truth: truth(&scene, &pose, PlateEdge::South, Travel::East),
-            }
-        })
-        .collect()
+    planner_scene::placements(
+        &paper_scene(),
+        &nominal_mount(),
+        intrinsics,
+        EdgeSide::Right,
+        seed,
+        n,
+    )
 }
 
 pub fn localizer(mode: Mode) -> DepthEdge {

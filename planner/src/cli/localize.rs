@@ -1,0 +1,225 @@
+//! `planner localize`: run the depth-edge localizer on depth frames (PNG files or a folder of
+//! them) and print one result per frame, as a table or as JSON lines (CONVENTIONS).
+
+use anyhow::{Context, Result, bail};
+use planner::camera_file;
+use planner::depth_png;
+use planner_depth_edge::{Config, DepthEdge, Mode};
+use planner_sdk::{
+    DepthFrame, EdgeEstimate, EdgeSide, EstimateQuality, Localization, LocalizationContext,
+    Localizer,
+};
+use serde_json::{Value, json};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum Side {
+    Left,
+    Right,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum ModeArg {
+    Robust,
+    Paper,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Camera file: intrinsics and mount (CONVENTIONS).
+    #[arg(long, value_name = "FILE")]
+    camera: PathBuf,
+    /// Plate thickness, mm.
+    #[arg(long, value_name = "MM")]
+    thickness_mm: f64,
+    /// Which side of the crawler the followed edge is on.
+    #[arg(long, value_enum)]
+    edge: Side,
+    /// Edge extraction: `robust` (default) or the paper's raster.
+    #[arg(long, value_enum, default_value = "robust")]
+    mode: ModeArg,
+    /// Localizer settings (the mission's `localization.config` map) as a YAML or JSON file.
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// Localize each frame on its own, without the previous frame's estimate.
+    #[arg(long)]
+    independent: bool,
+    /// One JSON object per line per frame instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Depth frames (16-bit PNG) or folders of them.
+    #[arg(required = true, value_name = "FRAME")]
+    frames: Vec<PathBuf>,
+}
+
+fn frame_list(inputs: &[PathBuf]) -> Result<Vec<PathBuf>> {
+    let mut out = Vec::new();
+    for p in inputs {
+        if p.is_dir() {
+            let mut found: Vec<PathBuf> = std::fs::read_dir(p)
+                .with_context(|| format!("cannot list {}", p.display()))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|f| f.extension().is_some_and(|x| x.eq_ignore_ascii_case("png")))
+                .collect();
+            found.sort();
+            if found.is_empty() {
+                bail!("{}: no .png frames in this folder", p.display());
+            }
+            out.extend(found);
+        } else {
+            out.push(p.clone());
+        }
+    }
+    Ok(out)
+}
+
+fn quality(q: &EstimateQuality) -> Value {
+    json!({
+        "edge_points": q.edge_points,
+        "line_residual_mm": (q.line_residual * 1e5).round() / 100.0,
+        "plane_residual_mm": (q.plane_residual * 1e5).round() / 100.0,
+        "missing_fraction": (q.missing_fraction * 1e4).round() / 1e4,
+    })
+}
+
+fn name_of(p: &Path) -> String {
+    p.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| p.display().to_string())
+}
+
+fn estimate_json(frame: &str, e: &EdgeEstimate) -> Value {
+    json!({
+        "frame": frame,
+        "parallel_distance_mm": (e.parallel_distance * 1e5).round() / 100.0,
+        "skew_deg": (e.skew.to_degrees() * 1e4).round() / 1e4,
+        "perpendicular_distance_mm": e.perpendicular_distance.map(|d| (d * 1e5).round() / 100.0),
+        "edge_points": e.quality.edge_points,
+        "quality": quality(&e.quality),
+    })
+}
+
+fn refused_json(frame: &str, reason: &str, q: Option<&EstimateQuality>) -> Value {
+    json!({
+        "frame": frame,
+        "parallel_distance_mm": null,
+        "skew_deg": null,
+        "perpendicular_distance_mm": null,
+        "edge_points": q.map_or(0, |q| q.edge_points),
+        "quality": q.map(quality),
+        "refused": reason,
+    })
+}
+
+pub fn run(a: Args) -> Result<ExitCode> {
+    let camera = camera_file::load(&a.camera)?;
+    if !(a.thickness_mm.is_finite() && a.thickness_mm > 0.0) {
+        bail!(
+            "--thickness-mm {}: must be a positive number of millimetres",
+            a.thickness_mm
+        );
+    }
+    let mut cfg = match &a.config {
+        None => Config::default(),
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("cannot read {}", p.display()))?;
+            let value: Value = planner::mission::yaml::parse(&text).map_err(|f| {
+                let at = f
+                    .location
+                    .map(|l| format!(":{}:{}", l.line, l.column))
+                    .unwrap_or_default();
+                anyhow::anyhow!("{}{at}: {}", p.display(), f.message)
+            })?;
+            Config::from_json(&value.to_string())
+                .map_err(|e| anyhow::anyhow!("{}: depth-edge config: {e}", p.display()))?
+        }
+    };
+    cfg.mode = match a.mode {
+        ModeArg::Robust => Mode::Robust,
+        ModeArg::Paper => Mode::Paper,
+    };
+    let mut loc = DepthEdge::new(cfg);
+    let side = match a.edge {
+        Side::Left => EdgeSide::Left,
+        Side::Right => EdgeSide::Right,
+    };
+    let frames = frame_list(&a.frames)?;
+    let k = camera.intrinsics;
+    let mut previous: Option<EdgeEstimate> = None;
+    if !a.json {
+        super::out(&format!(
+            "{:<28} {:>12} {:>9} {:>12} {:>7} {:>9}  status",
+            "frame", "parallel mm", "skew °", "ahead mm", "points", "resid mm"
+        ))?;
+    }
+    for path in &frames {
+        let name = name_of(path);
+        let result = match depth_png::read(path) {
+            Err(e) => Err(e.to_string()),
+            Ok(img) if img.width != k.width || img.height != k.height => Err(format!(
+                "{}: frame is {}×{}, the camera file says {}×{}",
+                path.display(),
+                img.width,
+                img.height,
+                k.width,
+                k.height
+            )),
+            Ok(img) => {
+                let frame = DepthFrame {
+                    data: &img.data,
+                    intrinsics: &k,
+                    time_s: 0.0,
+                };
+                let ctx = LocalizationContext {
+                    mount: &camera.mount,
+                    plate_thickness: a.thickness_mm / 1000.0,
+                    edge_side: side,
+                    raster_start: None,
+                    previous: if a.independent {
+                        None
+                    } else {
+                        previous.as_ref()
+                    },
+                };
+                loc.localize(&frame, &ctx)
+                    .map_err(|e| format!("{}: localizer fault: {e}", path.display()))
+            }
+        };
+        let (json, row) = match &result {
+            Ok(Localization::Estimate(e)) => {
+                previous = Some(*e);
+                (
+                    estimate_json(&name, e),
+                    format!(
+                        "{:<28} {:>12.1} {:>9.3} {:>12} {:>7} {:>9.2}  ok",
+                        name,
+                        e.parallel_distance * 1e3,
+                        e.skew.to_degrees(),
+                        e.perpendicular_distance
+                            .map_or("-".into(), |d| format!("{:.1}", d * 1e3)),
+                        e.quality.edge_points,
+                        e.quality.line_residual * 1e3
+                    ),
+                )
+            }
+            Ok(Localization::Refused(r)) => (
+                refused_json(&name, &r.reason, r.quality.as_ref()),
+                format!(
+                    "{:<28} {:>12} {:>9} {:>12} {:>7} {:>9}  refused: {}",
+                    name, "-", "-", "-", "-", "-", r.reason
+                ),
+            ),
+            Err(reason) => (
+                refused_json(&name, reason, None),
+                format!(
+                    "{:<28} {:>12} {:>9} {:>12} {:>7} {:>9}  refused: {reason}",
+                    name, "-", "-", "-", "-", "-"
+                ),
+            ),
+        };
+        super::out(&if a.json { json.to_string() } else { row })?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
