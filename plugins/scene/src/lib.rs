@@ -139,20 +139,26 @@ impl Renderer {
                 let s_floor = (-t - c.z) / d.z;
                 let edge_dist = scene.edge_distance(on_plate);
                 let mut z = if edge_dist >= 0.0 { s_top } else { s_floor };
+                // One draw gives the pixel's four event uniforms (16 bits each): a frame has
+                // hundreds of thousands of pixels and the simulator renders ten a second.
+                let bits = self.rng.next_u64();
+                let unit = |shift: u32| ((bits >> shift) & 0xFFFF) as Real * (1.0 / 65536.0);
                 // Mixed pixels where the footprint straddles an edge.
                 let footprint = s_top / k.fx * 1.5;
-                if edge_dist.abs() < footprint && self.rng.uniform() < profile.flying {
-                    z = s_top + (s_floor - s_top) * self.rng.uniform();
+                if edge_dist.abs() < footprint && unit(0) < profile.flying {
+                    z = s_top + (s_floor - s_top) * unit(48);
                 }
                 let cos_inc = (-d.z / d.norm()).clamp(0.0, 1.0);
-                if self.rng.uniform() < profile.dropout_at(cos_inc) {
+                if unit(16) < profile.dropout_at(cos_inc) {
                     continue;
                 }
-                if self.rng.uniform() < profile.specular_at(cos_inc) {
+                if unit(32) < profile.specular_at(cos_inc) {
                     // A reflection of something elsewhere: a confident, wrong depth.
-                    z *= 0.6 + 1.9 * self.rng.uniform();
+                    z *= 0.6 + 1.9 * unit(48);
                 }
-                z += self.rng.normal() * sigma_k * z * z;
+                if sigma_k > 0.0 {
+                    z += self.rng.fast_normal() * sigma_k * z * z;
+                }
                 if !(z > 0.0 && z <= profile.max_range) {
                     continue;
                 }

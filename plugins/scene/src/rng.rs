@@ -51,6 +51,15 @@ impl Rng {
         lo + (hi - lo) * self.uniform()
     }
 
+    /// An approximately normal draw with unit variance from a single 64-bit draw (the sum of
+    /// three 21-bit uniforms, centred and scaled; tails end at ±3σ). Many times cheaper than
+    /// [`Rng::normal`], for per-pixel noise.
+    pub fn fast_normal(&mut self) -> f64 {
+        let b = self.next_u64();
+        let u = |s: u32| ((b >> s) & 0x1F_FFFF) as f64 * (1.0 / (1u64 << 21) as f64);
+        (u(0) + u(21) + u(42) - 1.5) * 2.0
+    }
+
     /// Standard normal (Box–Muller, both values used).
     pub fn normal(&mut self) -> f64 {
         if let Some(v) = self.spare.take() {

@@ -3,7 +3,7 @@
 //! Everything a plugin and the engine exchange is defined here, in the units and frames of the
 //! project's conventions: the plate frame and its named edges ([`frames`]), poses ([`pose`]), what
 //! a localizer reports ([`estimate`]), what the engine asks a leg to do ([`leg`]), the camera
-//! model a frame source hands over ([`camera`]), the plugin traits ([`localization`]) and the
+//! model a frame source hands over ([`camera`]), the plugin traits ([`localization`], [`drive`], [`probe`], [`source`]) and the
 //! errors a plugin returns ([`error`]).
 //!
 //! Numbers are SI inside (metres, radians, seconds); the serialised forms of these types use
@@ -11,6 +11,7 @@
 #![deny(missing_docs)]
 
 pub mod camera;
+pub mod drive;
 pub mod error;
 pub mod estimate;
 pub mod frames;
@@ -18,11 +19,16 @@ pub mod leg;
 pub mod localization;
 pub mod math;
 pub mod pose;
+pub mod probe;
+pub mod source;
 
 pub use camera::{CameraMount, DepthFrame, Intrinsics};
+pub use drive::{Drive, DriveStatus, EncoderCounts, WheelSpeeds};
 pub use error::PluginError;
 pub use estimate::{EdgeEstimate, EstimateQuality, Localization, Refusal};
 pub use frames::{EdgeSide, PlateEdge, Travel};
 pub use leg::{Guidance, LegDescription, LegKind, StopCondition};
 pub use localization::{LocalizationContext, Localizer};
 pub use pose::Pose2;
+pub use probe::{GaugeReading, Indication, Probe, ScanSample};
+pub use source::FrameSource;

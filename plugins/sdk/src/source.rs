@@ -1,0 +1,17 @@
+//! The frame source trait: where depth frames come from (a live camera, a recording, the
+//! simulator).
+
+use crate::camera::Intrinsics;
+use crate::error::PluginError;
+use crate::math::Real;
+
+/// A source of depth frames.
+pub trait FrameSource {
+    /// The plugin's name.
+    fn name(&self) -> &str;
+    /// The stream's intrinsics (from the device, for a live camera).
+    fn intrinsics(&self) -> Intrinsics;
+    /// The frame for time `time_s`, or `None` when no frame came. The slice lives until the
+    /// next call.
+    fn frame(&mut self, time_s: Real) -> Result<Option<&[u16]>, PluginError>;
+}

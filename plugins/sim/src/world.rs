@@ -1,0 +1,335 @@
+//! The simulated world: plate, floor, defects, thickness map, and the crawler's true motion.
+
+use planner_scene::{Profile, Renderer, Rng, Scene, Shot};
+use planner_sdk::math::{Point2, Real};
+use planner_sdk::{CameraMount, EncoderCounts, GaugeReading, Indication, Intrinsics, Pose2, ScanSample, WheelSpeeds};
+
+/// What kind of flaw.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DefectKind {
+    /// A planar separation parallel to the surface: strong echo, back wall lost.
+    Lamination,
+    /// A small inclusion: an echo, the back wall mostly kept.
+    Inclusion,
+}
+
+/// A flaw in the plate: a disc at a depth below the top surface.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Defect {
+    /// Kind.
+    pub kind: DefectKind,
+    /// Centre, plate frame, m.
+    pub x: Real,
+    /// Centre, plate frame, m.
+    pub y: Real,
+    /// Diameter, m.
+    pub diameter: Real,
+    /// Depth below the top surface, m.
+    pub depth: Real,
+}
+
+/// Everything the simulator needs to know, in SI units.
+#[derive(Debug, Clone)]
+pub struct WorldConfig {
+    /// Seed of every random draw.
+    pub seed: u64,
+    /// Plate length, m.
+    pub length: Real,
+    /// Plate width, m.
+    pub width: Real,
+    /// Nominal thickness, m.
+    pub thickness: Real,
+    /// Amplitude of the smooth thickness variation, m.
+    pub thickness_variation: Real,
+    /// Flaws.
+    pub defects: Vec<Defect>,
+    /// Where the crawler is put down (true pose).
+    pub start: Pose2,
+    /// Track width, m.
+    pub track_width: Real,
+    /// Effective track width over geometric, for a 4-wheel skid-steer base (≥ 1).
+    pub skid_factor: Real,
+    /// Wheel radius, m.
+    pub wheel_radius: Real,
+    /// Encoder counts per revolution.
+    pub counts_per_rev: u32,
+    /// Right motor faster than left by this fraction.
+    pub motor_mismatch: Real,
+    /// Standard deviation of the per-tick wheel slip fraction.
+    pub slip: Real,
+    /// Footprint length and width, m.
+    pub footprint: (Real, Real),
+    /// Probe centre in the crawler frame, m.
+    pub probe: Point2,
+    /// Probe strip width, m.
+    pub probe_width: Real,
+    /// Nominal camera mount.
+    pub mount: CameraMount,
+    /// True mount pitch minus nominal, radians.
+    pub pitch_error: Real,
+    /// True mount roll minus nominal, radians.
+    pub roll_error: Real,
+    /// Depth stream.
+    pub intrinsics: Intrinsics,
+    /// Depth noise profile.
+    pub profile: Profile,
+    /// Frames come back empty from this time on, s (fault injection).
+    pub blank_frames_after: Option<Real>,
+    /// The drive stops answering from this time on, s (fault injection).
+    pub drive_silent_after: Option<Real>,
+}
+
+/// The simulated world and crawler.
+pub struct World {
+    cfg: WorldConfig,
+    scene: Scene,
+    pose: Pose2,
+    time: Real,
+    wheel_turns: (Real, Real),
+    rng: Rng,
+    renderer: Renderer,
+}
+
+impl World {
+    /// A world from its configuration, the crawler at its start pose.
+    pub fn new(cfg: WorldConfig) -> Self {
+        World {
+            scene: Scene {
+                length: cfg.length,
+                width: cfg.width,
+                thickness: cfg.thickness,
+            },
+            pose: cfg.start,
+            time: 0.0,
+            wheel_turns: (0.0, 0.0),
+            rng: Rng::new(cfg.seed),
+            renderer: Renderer::new(cfg.seed ^ 0xC0FF_EE00),
+            cfg,
+        }
+    }
+
+    /// The crawler's true pose.
+    pub fn pose(&self) -> Pose2 {
+        self.pose
+    }
+
+    /// The stream's intrinsics.
+    pub fn intrinsics(&self) -> Intrinsics {
+        self.cfg.intrinsics
+    }
+
+    /// True when the injected drive fault is active.
+    pub fn drive_silent(&self) -> bool {
+        self.cfg.drive_silent_after.is_some_and(|t| self.time >= t)
+    }
+
+    /// Moves the crawler for `dt` seconds at the commanded wheel speeds.
+    pub fn step(&mut self, cmd: WheelSpeeds, dt: Real) {
+        let c = &self.cfg;
+        // Motor mismatch: the two sides do not turn at quite the commanded speed.
+        let wl = cmd.left * (1.0 - c.motor_mismatch / 2.0);
+        let wr = cmd.right * (1.0 + c.motor_mismatch / 2.0);
+        let tau = std::f64::consts::TAU * c.wheel_radius;
+        self.wheel_turns.0 += wl * dt / tau;
+        self.wheel_turns.1 += wr * dt / tau;
+        // Slip: the ground moves less than the wheel surface.
+        let sl = (self.rng.normal() * c.slip).abs().min(0.5);
+        let sr = (self.rng.normal() * c.slip).abs().min(0.5);
+        let (gl, gr) = (wl * (1.0 - sl), wr * (1.0 - sr));
+        let ds = 0.5 * (gl + gr) * dt;
+        let dpsi = (gr - gl) / (c.track_width * c.skid_factor) * dt;
+        let mid = self.pose.heading + 0.5 * dpsi;
+        self.pose.x += ds * mid.cos();
+        self.pose.y += ds * mid.sin();
+        self.pose.heading += dpsi;
+        self.time += dt;
+    }
+
+    /// Holds still (time passes without motion is the executor's business).
+    pub fn hold(&mut self) {}
+
+    /// Cumulative encoder counts (quantised).
+    pub fn encoders(&self) -> EncoderCounts {
+        let cpr = self.cfg.counts_per_rev as Real;
+        EncoderCounts {
+            left: (self.wheel_turns.0 * cpr).floor() as i64,
+            right: (self.wheel_turns.1 * cpr).floor() as i64,
+        }
+    }
+
+    /// Renders the camera's view from the true pose into `out`.
+    pub fn render(&mut self, time: Real, out: &mut Vec<u16>) {
+        let k = self.cfg.intrinsics;
+        if self.cfg.blank_frames_after.is_some_and(|t| time >= t) {
+            out.clear();
+            out.resize(k.width as usize * k.height as usize, 0);
+            return;
+        }
+        let mount = CameraMount {
+            pitch: self.cfg.mount.pitch + self.cfg.pitch_error,
+            roll: self.cfg.mount.roll + self.cfg.roll_error,
+            ..self.cfg.mount
+        };
+        let shot = Shot {
+            pose: self.pose,
+            mount,
+            intrinsics: k,
+        };
+        let profile = self.cfg.profile;
+        self.renderer.render(&self.scene, &shot, &profile, out);
+    }
+
+    fn probe_point(&self) -> Point2 {
+        self.pose.to_plate(self.cfg.probe)
+    }
+
+    /// Plate thickness at a plate point, m: nominal plus a smooth variation.
+    pub fn thickness_at(&self, p: Point2) -> Real {
+        let c = &self.cfg;
+        let (kx, ky) = (std::f64::consts::TAU / c.length.max(0.1), std::f64::consts::TAU / c.width.max(0.1));
+        c.thickness + c.thickness_variation * (0.6 * (kx * p.x).sin() * (ky * p.y).cos() + 0.4 * (1.7 * kx * p.x + 0.5).cos())
+    }
+
+    fn defect_at(&self, p: Point2, reach: Real) -> Option<Defect> {
+        self.cfg
+            .defects
+            .iter()
+            .copied()
+            .find(|d| (p - Point2::new(d.x, d.y)).norm() <= d.diameter / 2.0 + reach)
+    }
+
+    /// One spot reading at the probe: the back wall, or a lamination above it.
+    pub fn gauge(&mut self) -> GaugeReading {
+        let p = self.probe_point();
+        let mut t = self.thickness_at(p);
+        if let Some(d) = self.defect_at(p, 0.0)
+            && d.kind == DefectKind::Lamination
+        {
+            t = d.depth;
+        }
+        GaugeReading {
+            thickness: t + self.rng.normal() * 0.00002,
+        }
+    }
+
+    /// One line-scan sample at the probe (the strip is the probe's width).
+    pub fn scan_sample(&mut self) -> ScanSample {
+        let p = self.probe_point();
+        let noise = self.rng.normal() * 0.02;
+        match self.defect_at(p, self.cfg.probe_width / 2.0) {
+            Some(d) => {
+                let (bw, amp) = match d.kind {
+                    DefectKind::Lamination => (0.02, 0.9),
+                    DefectKind::Inclusion => (0.7, 0.35),
+                };
+                ScanSample {
+                    back_wall: (bw + noise).clamp(0.0, 1.0),
+                    indication: Some(Indication {
+                        depth: d.depth,
+                        amplitude: (amp + noise).clamp(0.0, 1.0),
+                    }),
+                }
+            }
+            None => ScanSample {
+                back_wall: (1.0 - noise.abs()).clamp(0.0, 1.0),
+                indication: None,
+            },
+        }
+    }
+
+    /// Least distance from the true footprint's corners to any plate edge, m.
+    pub fn clearance(&self) -> Real {
+        let (l, w) = (self.cfg.footprint.0 / 2.0, self.cfg.footprint.1 / 2.0);
+        [(l, w), (l, -w), (-l, w), (-l, -w)]
+            .iter()
+            .map(|&(x, y)| {
+                let q = self.pose.to_plate(Point2::new(x, y));
+                q.x.min(self.cfg.length - q.x).min(q.y).min(self.cfg.width - q.y)
+            })
+            .fold(Real::INFINITY, Real::min)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use planner_sdk::math::Point3;
+
+    fn cfg() -> WorldConfig {
+        WorldConfig {
+            seed: 1,
+            length: 2.0,
+            width: 1.0,
+            thickness: 0.012,
+            thickness_variation: 0.0,
+            defects: vec![Defect {
+                kind: DefectKind::Lamination,
+                x: 1.0,
+                y: 0.2,
+                diameter: 0.05,
+                depth: 0.006,
+            }],
+            start: Pose2::new(0.6, 0.2, 0.0),
+            track_width: 0.2,
+            skid_factor: 1.0,
+            wheel_radius: 0.03,
+            counts_per_rev: 1024,
+            motor_mismatch: 0.0,
+            slip: 0.0,
+            footprint: (0.28, 0.22),
+            probe: Point2::new(0.0, 0.0),
+            probe_width: 0.025,
+            mount: CameraMount {
+                position: Point3::new(0.05, 0.0, 0.3),
+                yaw: 0.0,
+                pitch: 0.5,
+                roll: 0.0,
+            },
+            pitch_error: 0.0,
+            roll_error: 0.0,
+            intrinsics: Intrinsics::D435_848X480,
+            profile: Profile::EXACT,
+            blank_frames_after: None,
+            drive_silent_after: None,
+        }
+    }
+
+    #[test]
+    fn straight_drive_moves_and_counts_like_the_wheels() {
+        let mut w = World::new(cfg());
+        for _ in 0..100 {
+            w.step(WheelSpeeds { left: 0.04, right: 0.04 }, 0.1);
+        }
+        // 0.4 m at 40 mm/s for 10 s; 0.4 / (2π·0.03) turns × 1024 counts = 2173.
+        assert!((w.pose().x - 1.0).abs() < 1e-9 && w.pose().heading.abs() < 1e-12);
+        let e = w.encoders();
+        assert_eq!(e.left, (0.4 / (std::f64::consts::TAU * 0.03) * 1024.0_f64).floor() as i64);
+        assert_eq!(e.left, e.right);
+    }
+
+    #[test]
+    fn pivot_turns_in_place() {
+        let mut w = World::new(cfg());
+        // Quarter turn: each wheel travels (π/2)·(0.1 m).
+        let arc = std::f64::consts::FRAC_PI_2 * 0.1;
+        for _ in 0..10 {
+            w.step(WheelSpeeds { left: -arc, right: arc }, 0.1);
+        }
+        assert!((w.pose().heading - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
+        assert!((w.pose().x - 0.6).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_probe_sees_the_lamination_under_it() {
+        let mut w = World::new(cfg());
+        assert!(w.scan_sample().indication.is_none());
+        assert!((w.gauge().thickness - 0.012).abs() < 1e-4);
+        for _ in 0..100 {
+            w.step(WheelSpeeds { left: 0.04, right: 0.04 }, 0.1);
+        }
+        let s = w.scan_sample();
+        assert!(s.back_wall < 0.2);
+        assert_eq!(s.indication.map(|i| (i.depth * 1000.0).round()), Some(6.0));
+        assert!((w.gauge().thickness - 0.006).abs() < 1e-4);
+    }
+}
