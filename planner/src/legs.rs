@@ -34,7 +34,9 @@ pub struct Geometry {
 impl Geometry {
     /// Works out the geometry from the mission's crawler, camera, localizer and safety limits.
     pub fn of(m: &Mission) -> Geometry {
-        let view = View::new(&m.crawler.camera);
+        // The localizer sees an edge only where the plate stands out of the floor's noise.
+        let camera = m.crawler.camera.for_plate(m.plate.thickness);
+        let view = View::new(&camera);
         let c = m.safety.min_edge_clearance;
         let half_l = m.crawler.footprint_length / 2.0;
         let half_w = m.crawler.footprint_width / 2.0;
@@ -313,7 +315,8 @@ pub fn guidance(
     length: Real,
     behind: Real,
 ) -> (Guidance, Option<Flag>) {
-    let view = View::new(&m.crawler.camera);
+    let camera = m.crawler.camera.for_plate(m.plate.thickness);
+    let view = View::new(&camera);
     let across = m.plate.extent_across(travel);
     let extent = m.plate.extent_along(travel);
     let (lo_edge, hi_edge) = side_edges(travel);

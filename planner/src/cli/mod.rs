@@ -4,6 +4,7 @@
 mod localize;
 mod plan;
 mod render;
+mod run;
 mod schema;
 mod validate;
 
@@ -27,6 +28,8 @@ enum Command {
     Validate(validate::Args),
     /// Plan a mission: legs, coverage and time, as a table, JSON and an SVG map.
     Plan(plan::Args),
+    /// Run a mission in closed loop (in simulation by default) and write a report.
+    Run(run::Args),
     /// Print the JSON Schema of mission files (for editor completion).
     Schema(schema::Args),
     /// Localize the crawler against the plate edges in depth frames (16-bit PNGs).
@@ -41,6 +44,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Validate(a) => validate::run(a),
         Command::Plan(a) => plan::run(a),
+        Command::Run(a) => run::run(a),
         Command::Schema(a) => schema::run(a),
         Command::Localize(a) => localize::run(a),
         Command::Render(a) => render::run(a),

@@ -33,6 +33,71 @@ pub struct MissionFile {
     pub safety: Option<SafetyFile>,
     /// Where the crawler is put down.
     pub start: StartFile,
+    /// The simulated world, used by the `sim` back ends (ignored on hardware).
+    pub simulation: Option<SimulationFile>,
+}
+
+/// The simulated world the `sim`, `sim-ut` and `sim` camera back ends share.
+#[derive(Debug, Clone, Default, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationFile {
+    /// Seed of every random draw (default 1): the same seed gives the same run.
+    pub seed: Option<u64>,
+    /// Depth noise profile (default `steel-240lux`; also steel-2lux, steel-886lux,
+    /// steel-1708lux, paper-210lux, aluminium-218lux, exact).
+    pub profile: Option<String>,
+    /// True camera pitch minus the mount's, degrees (default 0.5).
+    pub pitch_error_deg: Option<f64>,
+    /// True camera roll minus the mount's, degrees (default -0.3).
+    pub roll_error_deg: Option<f64>,
+    /// Right motor faster than left, percent (default 1).
+    pub motor_mismatch_percent: Option<f64>,
+    /// Standard deviation of wheel slip per tick, percent (default 0.5).
+    pub slip_percent: Option<f64>,
+    /// Amplitude of the smooth variation of the plate's thickness about nominal, mm (default 0.1).
+    pub thickness_variation_mm: Option<f64>,
+    /// Flaws in the plate.
+    pub defects: Option<Vec<DefectFile>>,
+    /// Fault injection: frames come back empty from this time on, s.
+    pub blank_frames_after_s: Option<f64>,
+    /// Fault injection: the drive stops answering from this time on, s.
+    pub drive_silent_after_s: Option<f64>,
+}
+
+/// A flaw in the simulated plate.
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DefectFile {
+    /// `lamination` or `inclusion`.
+    pub kind: DefectKindFile,
+    /// Centre X, mm.
+    pub x_mm: f64,
+    /// Centre Y, mm.
+    pub y_mm: f64,
+    /// Diameter, mm.
+    pub diameter_mm: f64,
+    /// Depth below the top surface, mm.
+    pub depth_mm: f64,
+}
+
+/// Kinds of simulated flaw.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, JsonSchema, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DefectKindFile {
+    /// A planar separation: strong echo, back wall lost.
+    Lamination,
+    /// A small inclusion: an echo, most of the back wall kept.
+    Inclusion,
+}
+
+/// How the executor fuses odometry and edge estimates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, JsonSchema, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FusionMode {
+    /// A Kalman filter over the edge-relative state, predicting with odometry.
+    Kalman,
+    /// Steer on the raw estimates, as the paper did.
+    Off,
 }
 
 /// Plate materials the planner knows.
@@ -302,6 +367,8 @@ pub struct LocalizationFile {
     pub plugin: Option<String>,
     /// Configuration handed to the plugin as is.
     pub config: Option<serde_json::Value>,
+    /// Where depth frames come from: `sim` (default, the simulator's camera).
+    pub source: Option<String>,
     /// Nearest start of the parallel-edge raster ahead of the crawler origin, mm (default 270,
     /// the paper's Table 3). The planner moves it forward on legs far from their edge.
     pub raster_start_mm: Option<f64>,
@@ -347,6 +414,8 @@ pub struct ControlFile {
     pub rate_hz: Option<f64>,
     /// Time allowed after each pivot turn to settle and re-acquire the edge, s (default 2).
     pub turn_settle_s: Option<f64>,
+    /// `kalman` (default) or `off` (the paper: steer on raw estimates).
+    pub fusion: Option<FusionMode>,
 }
 
 /// Limits the executor enforces whatever the plan says.

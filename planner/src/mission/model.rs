@@ -33,6 +33,48 @@ pub struct Mission {
     pub safety: Safety,
     /// Start pose.
     pub start: Start,
+    /// The simulated world.
+    pub simulation: Simulation,
+}
+
+/// The simulated world, SI units.
+#[derive(Debug, Clone, Serialize)]
+pub struct Simulation {
+    /// Seed.
+    pub seed: u64,
+    /// Noise profile name.
+    pub profile: String,
+    /// True pitch minus nominal, radians.
+    pub pitch_error: Real,
+    /// True roll minus nominal, radians.
+    pub roll_error: Real,
+    /// Right motor faster than left, fraction.
+    pub motor_mismatch: Real,
+    /// Wheel slip standard deviation, fraction.
+    pub slip: Real,
+    /// Thickness variation amplitude, m.
+    pub thickness_variation: Real,
+    /// Flaws.
+    pub defects: Vec<SimDefect>,
+    /// Frames blank from this time, s.
+    pub blank_frames_after: Option<Real>,
+    /// Drive silent from this time, s.
+    pub drive_silent_after: Option<Real>,
+}
+
+/// A simulated flaw, m.
+#[derive(Debug, Clone, Serialize)]
+pub struct SimDefect {
+    /// Lamination or inclusion.
+    pub kind: super::file::DefectKindFile,
+    /// Centre X, m.
+    pub x: Real,
+    /// Centre Y, m.
+    pub y: Real,
+    /// Diameter, m.
+    pub diameter: Real,
+    /// Depth below the top, m.
+    pub depth: Real,
 }
 
 /// The plate, metres.
@@ -192,6 +234,18 @@ pub struct Camera {
     pub max_range: Real,
 }
 
+impl Camera {
+    /// The camera as the localizer can use it on a plate `thickness` m thick: its range cut to
+    /// where the plate still stands out of the floor in the depth noise.
+    pub fn for_plate(&self, thickness: Real) -> Camera {
+        let limit = planner_sdk::camera::plate_visible_to(thickness, self.intrinsics.fx);
+        Camera {
+            max_range: self.max_range.min(limit),
+            ..self.clone()
+        }
+    }
+}
+
 /// The crawler, metres.
 #[derive(Debug, Clone, Serialize)]
 pub struct Crawler {
@@ -234,6 +288,8 @@ pub struct PluginRef {
 pub struct LocalizationSpec {
     /// The plugin.
     pub plugin: PluginRef,
+    /// Frame source name.
+    pub source: String,
     /// Nearest raster start, m.
     pub raster_start: Real,
     /// Raster length, m.
@@ -272,6 +328,8 @@ pub struct Control {
     pub rate_hz: Real,
     /// Settling time after a pivot, s.
     pub turn_settle: Real,
+    /// Fusion of odometry and edge estimates.
+    pub fusion: super::file::FusionMode,
 }
 
 /// Safety limits, SI.

@@ -19,6 +19,7 @@ pub fn resolve(raw: &MissionFile, stem: &str, c: &mut Checker<'_>) -> Option<Mis
     let control = control(raw.control.clone().unwrap_or_default(), &crawler, c);
     let safety = safety(raw.safety.clone().unwrap_or_default(), c);
     let start = start(&raw.start, c);
+    let simulation = simulation(raw.simulation.clone().unwrap_or_default(), &plate, c);
     if !c.is_clean() {
         return None;
     }
@@ -34,6 +35,7 @@ pub fn resolve(raw: &MissionFile, stem: &str, c: &mut Checker<'_>) -> Option<Mis
         control,
         safety,
         start,
+        simulation,
     };
     cross_checks(&mission, c);
     c.is_clean().then_some(mission)
@@ -284,6 +286,14 @@ fn localization(f: file::LocalizationFile, c: &mut Checker<'_>) -> LocalizationS
     let reach = f
         .reach_mm
         .map(|r| mm(c.positive("localization.reach_mm", r, "mm")));
+    let source = f.source.clone().unwrap_or_else(|| "sim".into());
+    if source != "sim" {
+        c.fail(
+            "localization.source",
+            Some(source.clone()),
+            "is not a frame source (known: sim)",
+        );
+    }
     let dr = c.non_negative(
         "localization.max_dead_reckoning_mm",
         f.max_dead_reckoning_mm.unwrap_or(1000.0),
@@ -299,6 +309,7 @@ fn localization(f: file::LocalizationFile, c: &mut Checker<'_>) -> LocalizationS
             "depth-edge",
             c,
         ),
+        source,
         raster_start: mm(raster_start),
         raster_length: mm(raster_length),
         reach,
@@ -350,6 +361,102 @@ fn control(f: file::ControlFile, crawler: &Crawler, c: &mut Checker<'_>) -> Cont
         kp: mm(kp) * 180.0 / std::f64::consts::PI,
         rate_hz: rate,
         turn_settle: settle,
+        fusion: f.fusion.unwrap_or(file::FusionMode::Kalman),
+    }
+}
+
+fn simulation(f: file::SimulationFile, plate: &Plate, c: &mut Checker<'_>) -> Simulation {
+    let profile = f.profile.unwrap_or_else(|| "steel-240lux".into());
+    if profile != "exact" && planner_scene::profile::by_name(&profile).is_none() {
+        c.fail(
+            "simulation.profile",
+            Some(profile.clone()),
+            format!(
+                "is not a noise profile (known: exact, {})",
+                planner_scene::profile::names().join(", ")
+            ),
+        );
+    }
+    let pitch = c.within(
+        "simulation.pitch_error_deg",
+        f.pitch_error_deg.unwrap_or(0.5),
+        (-5.0, true),
+        (5.0, true),
+        "degrees",
+    );
+    let roll = c.within(
+        "simulation.roll_error_deg",
+        f.roll_error_deg.unwrap_or(-0.3),
+        (-5.0, true),
+        (5.0, true),
+        "degrees",
+    );
+    let mismatch = c.within(
+        "simulation.motor_mismatch_percent",
+        f.motor_mismatch_percent.unwrap_or(1.0),
+        (-20.0, true),
+        (20.0, true),
+        "percent",
+    );
+    let slip = c.within(
+        "simulation.slip_percent",
+        f.slip_percent.unwrap_or(0.5),
+        (0.0, true),
+        (20.0, true),
+        "percent",
+    );
+    let variation = c.non_negative(
+        "simulation.thickness_variation_mm",
+        f.thickness_variation_mm.unwrap_or(0.1),
+        "mm",
+    );
+    let mut defects = Vec::new();
+    for (i, d) in f.defects.unwrap_or_default().iter().enumerate() {
+        let at = format!("simulation.defects[{i}]");
+        let x = c.within(
+            &format!("{at}.x_mm"),
+            d.x_mm,
+            (0.0, true),
+            (plate.length * 1000.0, true),
+            "mm (on the plate)",
+        );
+        let y = c.within(
+            &format!("{at}.y_mm"),
+            d.y_mm,
+            (0.0, true),
+            (plate.width * 1000.0, true),
+            "mm (on the plate)",
+        );
+        let dia = c.positive(&format!("{at}.diameter_mm"), d.diameter_mm, "mm");
+        let depth = c.within(
+            &format!("{at}.depth_mm"),
+            d.depth_mm,
+            (0.0, false),
+            (plate.thickness * 1000.0, false),
+            "mm (inside the plate)",
+        );
+        defects.push(SimDefect {
+            kind: d.kind,
+            x: mm(x),
+            y: mm(y),
+            diameter: mm(dia),
+            depth: mm(depth),
+        });
+    }
+    let after = |c: &mut Checker<'_>, field: &str, v: Option<f64>| {
+        v.map(|t| c.non_negative(field, t, "seconds"))
+    };
+    Simulation {
+        seed: f.seed.unwrap_or(1),
+        profile,
+        pitch_error: pitch.to_radians(),
+        roll_error: roll.to_radians(),
+        motor_mismatch: mismatch / 100.0,
+        slip: slip / 100.0,
+        thickness_variation: mm(variation),
+        defects,
+        blank_frames_after: after(c, "simulation.blank_frames_after_s", f.blank_frames_after_s),
+        drive_silent_after: after(c, "simulation.drive_silent_after_s", f.drive_silent_after_s),
     }
 }
 

@@ -1,6 +1,7 @@
 //! Writers of a plan: a terminal table for people, JSON for machines, an SVG plate map.
 
 pub mod json;
+pub mod report;
 pub mod svg;
 pub mod table;
 

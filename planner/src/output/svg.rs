@@ -7,28 +7,29 @@ use planner_sdk::LegKind;
 use planner_sdk::math::{Point2, Real, to_mm};
 use std::fmt::Write;
 
-const DRAW_WIDTH: Real = 1100.0;
-const MARGIN: Real = 60.0;
+pub(crate) const DRAW_WIDTH: Real = 1100.0;
+pub(crate) const MARGIN: Real = 60.0;
 const LEGEND_HEIGHT: Real = 120.0;
 
-struct Frame {
-    scale: Real,
-    width_m: Real,
+/// Plate metres to page pixels (plate Y up the page).
+pub(crate) struct Frame {
+    pub(crate) scale: Real,
+    pub(crate) width_m: Real,
 }
 
 impl Frame {
-    fn x(&self, x: Real) -> Real {
+    pub(crate) fn x(&self, x: Real) -> Real {
         MARGIN + x * self.scale
     }
-    fn y(&self, y: Real) -> Real {
+    pub(crate) fn y(&self, y: Real) -> Real {
         MARGIN + (self.width_m - y) * self.scale
     }
-    fn p(&self, p: Point2) -> (Real, Real) {
+    pub(crate) fn p(&self, p: Point2) -> (Real, Real) {
         (self.x(p.x), self.y(p.y))
     }
 }
 
-fn esc(s: &str) -> String {
+pub(crate) fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")

@@ -10,11 +10,6 @@ use crate::config::Config;
 use planner_sdk::math::{Matrix3, Point3, Rotation3, Vector3};
 use planner_sdk::{CameraMount, DepthFrame, Intrinsics};
 
-/// D435 stereo baseline, m.
-const BASELINE: f64 = 0.050;
-/// Subpixel disparity error assumed for the noise model.
-const SUBPIXEL: f64 = 0.08;
-
 /// What a pixel shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Class {
@@ -56,7 +51,7 @@ pub struct Levelled {
 impl Levelled {
     /// Depth noise (1 σ) at depth `z`, m.
     pub fn sigma(&self, z: f64) -> f64 {
-        z * z * SUBPIXEL / (self.k.fx * BASELINE)
+        planner_sdk::camera::depth_sigma(z, self.k.fx)
     }
 
     /// Half-width of the plate band at depth `z`: three sigma, at least 2 mm, and never more

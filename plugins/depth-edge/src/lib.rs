@@ -30,6 +30,12 @@ use planner_sdk::{
 /// The plugin's name as missions refer to it.
 pub const NAME: &str = "depth-edge";
 
+/// Nearest start of a shortened raster ahead of the crawler origin, m: the D435 on the reference
+/// mount sees the plate from about 0.23 m.
+const NEAREST_RASTER: f64 = 0.23;
+/// Fewest edge points on a raster shortened by the edge ahead.
+const MIN_SHORT_RASTER_POINTS: usize = 12;
+
 /// The depth-edge localizer with its reused buffers.
 #[derive(Debug)]
 pub struct DepthEdge {
@@ -218,30 +224,39 @@ impl DepthEdge {
         ctx: &LocalizationContext<'_>,
     ) -> Localization {
         let cfg = self.cfg.clone();
-        let x0 = ctx.raster_start.unwrap_or(cfg.raster_start_mm / 1000.0);
-        let x1 = x0 + cfg.segments as f64 * cfg.segment_mm / 1000.0;
+        let mut x0 = ctx.raster_start.unwrap_or(cfg.raster_start_mm / 1000.0);
+        let full = cfg.segments as f64 * cfg.segment_mm / 1000.0;
+        let mut x1 = x0 + full;
+        // Near the edge ahead the raster would run off the plate: end it short of that edge and,
+        // to keep 100 mm of it, slide its start back towards the crawler (never nearer than
+        // NEAREST_RASTER). Fewer rows are then needed in proportion.
+        let mut need = cfg.min_edge_points;
+        if let Some(ahead) = ctx.previous.and_then(|p| p.perpendicular_distance) {
+            let end = ahead - 0.02;
+            if end < x1 {
+                x1 = end.max(NEAREST_RASTER + 0.01);
+                x0 = x0.min((x1 - 0.1).max(NEAREST_RASTER));
+                let kept = ((x1 - x0) / full).clamp(0.0, 1.0);
+                need = ((need as f64 * kept).round() as usize).max(MIN_SHORT_RASTER_POINTS);
+            }
+        }
         let mut quality = EstimateQuality {
             plane_residual: lv.residual,
             ..EstimateQuality::default()
         };
         // The plate must stand out of the noise over the whole raster.
-        if let Some(far) = lv.project(&Point3::new(x1, 0.0, lv.plate_z)).and(Some(
-            lv.rotation.transpose() * (Point3::new(x1, 0.0, lv.plate_z) - lv.centre),
-        )) {
-            let z = far.z;
-            // Plate and floor separate reliably while the noise is under a quarter of the
-            // thickness (the two are then four sigma apart).
-            if lv.sigma(z) > 0.25 * lv.thickness {
-                return refuse(
-                    format!(
-                        "plate {:.0} mm thick is within the depth noise at {:.1} m (σ = {:.1} mm > t/4)",
-                        lv.thickness * 1000.0,
-                        z,
-                        1000.0 * lv.sigma(z)
-                    ),
-                    Some(quality),
-                );
-            }
+        let far = lv.rotation.transpose() * (Point3::new(x1, 0.0, lv.plate_z) - lv.centre);
+        let limit = planner_sdk::camera::plate_visible_to(lv.thickness, lv.k.fx);
+        if far.z > limit {
+            return refuse(
+                format!(
+                    "plate {:.0} mm thick is within the depth noise at {:.2} m (it stands out to {:.2} m)",
+                    lv.thickness * 1000.0,
+                    far.z,
+                    limit
+                ),
+                Some(quality),
+            );
         }
         let side = ctx.edge_side.sign();
         let (missing_fraction, line) = match cfg.mode {
@@ -301,12 +316,9 @@ impl DepthEdge {
                     Some(quality),
                 );
             }
-            if line.inliers < cfg.min_edge_points {
+            if line.inliers < need {
                 return refuse(
-                    format!(
-                        "too few edge points ({} < {})",
-                        line.inliers, cfg.min_edge_points
-                    ),
+                    format!("too few edge points ({} < {need})", line.inliers),
                     Some(quality),
                 );
             }

@@ -50,8 +50,8 @@ fn steady_state_localization_does_not_allocate() {
     let k = Intrinsics::D435_848X480;
     let mut previous = None;
     let run = |loc: &mut planner_depth_edge::DepthEdge,
-                   data: &[u16],
-                   previous: &mut Option<planner_sdk::EdgeEstimate>| {
+               data: &[u16],
+               previous: &mut Option<planner_sdk::EdgeEstimate>| {
         let frame = DepthFrame {
             data,
             intrinsics: &k,

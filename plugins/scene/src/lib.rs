@@ -39,9 +39,11 @@ impl Scene {
         if inside >= 0.0 {
             inside
         } else {
+            // Outside: the larger of the two axis distances (exact along an edge, within √2 of
+            // exact near a corner, which is all the mixed-pixel test asks).
             let dx = (-p.x).max(p.x - self.length).max(0.0);
             let dy = (-p.y).max(p.y - self.width).max(0.0);
-            -(dx.hypot(dy))
+            -dx.max(dy)
         }
     }
 }
@@ -99,71 +101,121 @@ pub fn truth(scene: &Scene, pose: &Pose2, edge: PlateEdge, travel: Travel) -> Tr
     }
 }
 
+/// What one pixel's ray does in the crawler frame, cached while the mount stays the same.
+#[derive(Debug, Clone, Copy)]
+struct PixelRay {
+    /// Where it meets the plate-top plane (crawler frame x, y), m.
+    hit: [f32; 2],
+    /// Optical depth at the plate top, m; 0 for rays at or above the horizon.
+    z_top: f32,
+    /// How grazing the incidence on the plate is, 0 (steep) to 1 (beyond 70°).
+    graze: f32,
+}
+
+/// Size of the noise tables (a power of two; 64 Ki entries stay in cache).
+const TABLE: usize = 1 << 16;
+
 /// Ray-casts depth frames.
 #[derive(Debug, Clone)]
 pub struct Renderer {
     rng: Rng,
+    rays: Vec<PixelRay>,
+    key: Option<(CameraMount, Intrinsics)>,
+    normals: Vec<f32>,
+    uniforms: Vec<u64>,
 }
 
 impl Renderer {
     /// A renderer whose noise is drawn from `seed`.
+    ///
+    /// Per-pixel noise comes from two tables drawn once from the seed (normal deviates, and
+    /// 64-bit words of four 16-bit uniforms), read from a fresh random offset on every row: a
+    /// frame has hundreds of thousands of pixels and the simulator renders ten a second.
     pub fn new(seed: u64) -> Self {
+        let mut rng = Rng::new(seed);
+        let normals = (0..TABLE).map(|_| rng.normal() as f32).collect();
+        let uniforms = (0..TABLE).map(|_| rng.next_u64()).collect();
         Renderer {
-            rng: Rng::new(seed),
+            rng,
+            rays: Vec::new(),
+            key: None,
+            normals,
+            uniforms,
         }
+    }
+
+    /// Casts every pixel's ray once for this camera; the crawler's pose only moves the hits.
+    fn cache_rays(&mut self, shot: &Shot) {
+        let key = (shot.mount, shot.intrinsics);
+        if self.key == Some(key) {
+            return;
+        }
+        let k = &shot.intrinsics;
+        let r = shot.mount.optical_to_crawler();
+        let c = shot.mount.position;
+        self.rays.clear();
+        for v in 0..k.height {
+            for u in 0..k.width {
+                let d =
+                    r * Vector3::new((u as Real - k.ppx) / k.fx, (v as Real - k.ppy) / k.fy, 1.0);
+                let z_top = if d.z < -1e-9 { -c.z / d.z } else { 0.0 };
+                self.rays.push(PixelRay {
+                    hit: [(c.x + d.x * z_top) as f32, (c.y + d.y * z_top) as f32],
+                    z_top: z_top as f32,
+                    graze: profile::grazing((-d.z / d.norm()).clamp(0.0, 1.0)) as f32,
+                });
+            }
+        }
+        self.key = Some(key);
     }
 
     /// Renders one frame into `out` (resized to width × height): Z16 values in depth units.
     pub fn render(&mut self, scene: &Scene, shot: &Shot, profile: &Profile, out: &mut Vec<u16>) {
+        self.cache_rays(shot);
         let k = &shot.intrinsics;
-        let (w, h) = (k.width as usize, k.height as usize);
+        let w = k.width as usize;
         out.clear();
-        out.resize(w * h, 0);
-        let r = shot.mount.optical_to_crawler();
-        let c = shot.mount.position;
-        let t = scene.thickness;
+        out.resize(w * k.height as usize, 0);
         let sigma_k = profile.subpixel / (k.fx * BASELINE);
-        let iso = shot.pose.isometry();
-        for v in 0..h {
-            let dir_row = Vector3::new(0.0, (v as Real - k.ppy) / k.fy, 1.0);
-            for u in 0..w {
-                let dir_opt = Vector3::new((u as Real - k.ppx) / k.fx, dir_row.y, 1.0);
-                let d = r * dir_opt;
-                if d.z >= -1e-9 {
+        let inv_scale = 1.0 / k.depth_scale;
+        let floor_ratio = (shot.mount.position.z + scene.thickness) / shot.mount.position.z;
+        let footprint_k = 1.5 / k.fx;
+        let (sin, cos) = shot.pose.heading.sin_cos();
+        let (px, py) = (shot.pose.x, shot.pose.y);
+        let mask = TABLE - 1;
+        for (rays, out_row) in self.rays.chunks(w).zip(out.chunks_mut(w)) {
+            let off_n = self.rng.next_u64() as usize;
+            let off_u = self.rng.next_u64() as usize;
+            for (u, (ray, px_out)) in rays.iter().zip(out_row.iter_mut()).enumerate() {
+                if ray.z_top <= 0.0 {
                     continue; // at or above the horizon: nothing within range
                 }
-                // Depth along the optical axis is the ray parameter, as dir_opt.z = 1.
-                let s_top = -c.z / d.z;
-                let hit_top = c + d * s_top;
-                let on_plate = iso * Point2::new(hit_top.x, hit_top.y);
-                let s_floor = (-t - c.z) / d.z;
+                let (hx, hy) = (ray.hit[0] as Real, ray.hit[1] as Real);
+                let on_plate = Point2::new(px + cos * hx - sin * hy, py + sin * hx + cos * hy);
                 let edge_dist = scene.edge_distance(on_plate);
+                let s_top = ray.z_top as Real;
+                let s_floor = s_top * floor_ratio;
                 let mut z = if edge_dist >= 0.0 { s_top } else { s_floor };
-                // One draw gives the pixel's four event uniforms (16 bits each): a frame has
-                // hundreds of thousands of pixels and the simulator renders ten a second.
-                let bits = self.rng.next_u64();
+                let bits = self.uniforms[(off_u + u) & mask];
                 let unit = |shift: u32| ((bits >> shift) & 0xFFFF) as Real * (1.0 / 65536.0);
                 // Mixed pixels where the footprint straddles an edge.
-                let footprint = s_top / k.fx * 1.5;
-                if edge_dist.abs() < footprint && unit(0) < profile.flying {
+                if edge_dist.abs() < s_top * footprint_k && unit(0) < profile.flying {
                     z = s_top + (s_floor - s_top) * unit(48);
                 }
-                let cos_inc = (-d.z / d.norm()).clamp(0.0, 1.0);
-                if unit(16) < profile.dropout_at(cos_inc) {
+                let graze = ray.graze as Real;
+                if unit(16) < profile.dropout + profile.grazing_dropout * graze {
                     continue;
                 }
-                if unit(32) < profile.specular_at(cos_inc) {
+                if unit(32) < profile.specular * (0.25 + 0.75 * graze) {
                     // A reflection of something elsewhere: a confident, wrong depth.
                     z *= 0.6 + 1.9 * unit(48);
                 }
-                if sigma_k > 0.0 {
-                    z += self.rng.fast_normal() * sigma_k * z * z;
-                }
+                z += self.normals[(off_n + u) & mask] as Real * sigma_k * z * z;
                 if !(z > 0.0 && z <= profile.max_range) {
                     continue;
                 }
-                let q = (z / k.depth_scale).round();
-                out[v * w + u] = q.clamp(0.0, u16::MAX as Real) as u16;
+                // z > 0 here, so adding a half and truncating rounds to nearest.
+                *px_out = (z * inv_scale + 0.5).min(u16::MAX as Real) as u16;
             }
         }
     }

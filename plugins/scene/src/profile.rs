@@ -38,22 +38,24 @@ impl Profile {
         max_range: 10.0,
     };
 
-    fn grazing(cos_incidence: f64) -> f64 {
-        // 0 below 50° incidence, 1 beyond 70°, smooth between.
-        let deg = cos_incidence.clamp(-1.0, 1.0).acos().to_degrees();
-        let t = ((deg - 50.0) / 20.0).clamp(0.0, 1.0);
-        t * t * (3.0 - 2.0 * t)
-    }
-
     /// Probability of no depth at this incidence.
     pub fn dropout_at(&self, cos_incidence: f64) -> f64 {
-        self.dropout + self.grazing_dropout * Self::grazing(cos_incidence)
+        self.dropout + self.grazing_dropout * grazing(cos_incidence)
     }
 
     /// Probability of a false specular return at this incidence.
     pub fn specular_at(&self, cos_incidence: f64) -> f64 {
-        self.specular * (0.25 + 0.75 * Self::grazing(cos_incidence))
+        self.specular * (0.25 + 0.75 * grazing(cos_incidence))
     }
+}
+
+/// How grazing an incidence is: 0 below 50°, 1 beyond 70°, smooth between (on the cosine,
+/// which is cheaper per pixel than the angle and as good a ramp).
+pub fn grazing(cos_incidence: f64) -> f64 {
+    const COS_50: f64 = 0.642_787_609_686_539_3;
+    const COS_70: f64 = 0.342_020_143_325_668_7;
+    let t = ((COS_50 - cos_incidence) / (COS_50 - COS_70)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
 }
 
 /// Every named profile.

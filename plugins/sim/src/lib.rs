@@ -11,8 +11,8 @@ pub use world::{Defect, DefectKind, World, WorldConfig};
 
 use planner_sdk::math::Real;
 use planner_sdk::{
-    Drive, DriveStatus, EncoderCounts, FrameSource, GaugeReading, Intrinsics, PluginError, Pose2, Probe, ScanSample,
-    WheelSpeeds,
+    Drive, DriveStatus, EncoderCounts, FrameSource, GaugeReading, Intrinsics, PluginError, Pose2,
+    Probe, ScanSample, WheelSpeeds,
 };
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -29,7 +29,10 @@ pub struct SimDrive {
 impl SimDrive {
     /// A drive moving the crawler of `world`.
     pub fn new(world: SharedWorld) -> Self {
-        SimDrive { world, enabled: false }
+        SimDrive {
+            world,
+            enabled: false,
+        }
     }
 }
 
@@ -46,9 +49,15 @@ impl Drive for SimDrive {
     fn command(&mut self, speeds: WheelSpeeds, dt: Real) -> Result<(), PluginError> {
         let mut w = self.world.borrow_mut();
         if w.drive_silent() {
-            return Err(PluginError::Fault("drive stopped answering (no feedback within the command timeout)".into()));
+            return Err(PluginError::Fault(
+                "drive stopped answering (no feedback within the command timeout)".into(),
+            ));
         }
-        let s = if self.enabled { speeds } else { WheelSpeeds::default() };
+        let s = if self.enabled {
+            speeds
+        } else {
+            WheelSpeeds::default()
+        };
         w.step(s, dt);
         Ok(())
     }
@@ -56,7 +65,9 @@ impl Drive for SimDrive {
     fn encoders(&mut self) -> Result<EncoderCounts, PluginError> {
         let w = self.world.borrow();
         if w.drive_silent() {
-            return Err(PluginError::Fault("drive stopped answering (no encoder feedback)".into()));
+            return Err(PluginError::Fault(
+                "drive stopped answering (no encoder feedback)".into(),
+            ));
         }
         Ok(w.encoders())
     }

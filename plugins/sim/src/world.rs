@@ -2,7 +2,10 @@
 
 use planner_scene::{Profile, Renderer, Rng, Scene, Shot};
 use planner_sdk::math::{Point2, Real};
-use planner_sdk::{CameraMount, EncoderCounts, GaugeReading, Indication, Intrinsics, Pose2, ScanSample, WheelSpeeds};
+use planner_sdk::{
+    CameraMount, EncoderCounts, GaugeReading, Indication, Intrinsics, Pose2, ScanSample,
+    WheelSpeeds,
+};
 
 /// What kind of flaw.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -186,8 +189,13 @@ impl World {
     /// Plate thickness at a plate point, m: nominal plus a smooth variation.
     pub fn thickness_at(&self, p: Point2) -> Real {
         let c = &self.cfg;
-        let (kx, ky) = (std::f64::consts::TAU / c.length.max(0.1), std::f64::consts::TAU / c.width.max(0.1));
-        c.thickness + c.thickness_variation * (0.6 * (kx * p.x).sin() * (ky * p.y).cos() + 0.4 * (1.7 * kx * p.x + 0.5).cos())
+        let (kx, ky) = (
+            std::f64::consts::TAU / c.length.max(0.1),
+            std::f64::consts::TAU / c.width.max(0.1),
+        );
+        c.thickness
+            + c.thickness_variation
+                * (0.6 * (kx * p.x).sin() * (ky * p.y).cos() + 0.4 * (1.7 * kx * p.x + 0.5).cos())
     }
 
     fn defect_at(&self, p: Point2, reach: Real) -> Option<Defect> {
@@ -244,7 +252,9 @@ impl World {
             .iter()
             .map(|&(x, y)| {
                 let q = self.pose.to_plate(Point2::new(x, y));
-                q.x.min(self.cfg.length - q.x).min(q.y).min(self.cfg.width - q.y)
+                q.x.min(self.cfg.length - q.x)
+                    .min(q.y)
+                    .min(self.cfg.width - q.y)
             })
             .fold(Real::INFINITY, Real::min)
     }
@@ -298,12 +308,21 @@ mod tests {
     fn straight_drive_moves_and_counts_like_the_wheels() {
         let mut w = World::new(cfg());
         for _ in 0..100 {
-            w.step(WheelSpeeds { left: 0.04, right: 0.04 }, 0.1);
+            w.step(
+                WheelSpeeds {
+                    left: 0.04,
+                    right: 0.04,
+                },
+                0.1,
+            );
         }
         // 0.4 m at 40 mm/s for 10 s; 0.4 / (2π·0.03) turns × 1024 counts = 2173.
         assert!((w.pose().x - 1.0).abs() < 1e-9 && w.pose().heading.abs() < 1e-12);
         let e = w.encoders();
-        assert_eq!(e.left, (0.4 / (std::f64::consts::TAU * 0.03) * 1024.0_f64).floor() as i64);
+        assert_eq!(
+            e.left,
+            (0.4 / (std::f64::consts::TAU * 0.03) * 1024.0_f64).floor() as i64
+        );
         assert_eq!(e.left, e.right);
     }
 
@@ -313,7 +332,13 @@ mod tests {
         // Quarter turn: each wheel travels (π/2)·(0.1 m).
         let arc = std::f64::consts::FRAC_PI_2 * 0.1;
         for _ in 0..10 {
-            w.step(WheelSpeeds { left: -arc, right: arc }, 0.1);
+            w.step(
+                WheelSpeeds {
+                    left: -arc,
+                    right: arc,
+                },
+                0.1,
+            );
         }
         assert!((w.pose().heading - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
         assert!((w.pose().x - 0.6).abs() < 1e-9);
@@ -325,7 +350,13 @@ mod tests {
         assert!(w.scan_sample().indication.is_none());
         assert!((w.gauge().thickness - 0.012).abs() < 1e-4);
         for _ in 0..100 {
-            w.step(WheelSpeeds { left: 0.04, right: 0.04 }, 0.1);
+            w.step(
+                WheelSpeeds {
+                    left: 0.04,
+                    right: 0.04,
+                },
+                0.1,
+            );
         }
         let s = w.scan_sample();
         assert!(s.back_wall < 0.2);

@@ -1,0 +1,163 @@
+//! `planner run MISSION.yaml`: plan the mission and drive it in closed loop (in simulation by
+//! default), writing the run folder as it goes: `track.csv`, `gauges.csv`, `scans.csv`,
+//! `log.txt`, then `summary.json` and `report.html`, with the plan beside them.
+
+use super::EXIT_INFEASIBLE;
+use anyhow::{Context, Result};
+use planner::exec::{self, RunOptions, backends, clock::SimClock, records::Recorder};
+use planner::output::{json, report, svg};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Exit code of a run that stopped before completing the mission.
+pub const EXIT_STOPPED: u8 = 4;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The mission file.
+    mission: PathBuf,
+    /// Run folder (default `runs/<mission>-<UTC time>/`).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Run a plan with infeasible legs anyway (they are driven as planned, at your risk).
+    #[arg(long)]
+    allow_infeasible: bool,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+/// UTC date and time from the system clock, as `YYYYMMDD-HHMMSS` and ISO 8601.
+pub fn utc_now() -> (String, String) {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs() as i64)
+        .unwrap_or(0);
+    let (days, rem) = (secs.div_euclid(86400), secs.rem_euclid(86400));
+    // Civil from days (H. Hinnant's algorithm).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    let (hh, mm, ss) = (rem / 3600, (rem % 3600) / 60, rem % 60);
+    (
+        format!("{y:04}{m:02}{d:02}-{hh:02}{mm:02}{ss:02}"),
+        format!("{y:04}-{m:02}-{d:02}T{hh:02}:{mm:02}:{ss:02}Z"),
+    )
+}
+
+fn write(path: &Path, text: &str) -> Result<()> {
+    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
+}
+
+pub fn run(a: Args) -> Result<ExitCode> {
+    let m = planner::load(&a.mission)?;
+    let plan = planner::plan(&m);
+    if !plan.feasible() && !a.allow_infeasible {
+        eprintln!(
+            "{}: the plan is not feasible ({}); nothing was driven. See `planner plan`.",
+            a.mission.display(),
+            plan.problems
+                .iter()
+                .map(|p| p.message())
+                .collect::<Vec<_>>()
+                .join("; ")
+        );
+        return Ok(ExitCode::from(EXIT_INFEASIBLE));
+    }
+    let (stamp, iso) = utc_now();
+    let dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-{stamp}", m.name)));
+    let mut rec = Recorder::create(&dir)
+        .with_context(|| format!("cannot create the run folder {}", dir.display()))?;
+    if let Ok(text) = std::fs::read_to_string(&a.mission) {
+        write(&dir.join("mission.yaml"), &text)?;
+    }
+    write(
+        &dir.join("plan.json"),
+        &(serde_json::to_string_pretty(&json::to_json(&plan))? + "\n"),
+    )?;
+    write(&dir.join("plan.svg"), &svg::render(&plan))?;
+    let mut b = backends::build(&m)?;
+    let bar = if a.quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let pb = indicatif::ProgressBar::new(plan.legs.len() as u64);
+        pb.set_style(
+            indicatif::ProgressStyle::with_template("{bar:30} leg {pos}/{len} {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        pb
+    };
+    let mut last_leg = 0;
+    let mut progress = |p: &exec::Progress| {
+        if p.leg != last_leg {
+            last_leg = p.leg;
+            bar.set_position(p.leg as u64);
+            bar.set_message(format!(
+                "{:.1} m driven, about {:.0} s left",
+                p.driven, p.time_left
+            ));
+        }
+    };
+    let result = exec::run(
+        &plan,
+        &mut b,
+        &mut rec,
+        &mut SimClock::default(),
+        &RunOptions::default(),
+        &mut progress,
+    );
+    bar.finish_and_clear();
+    let summary = report::summary(&plan, &result, &iso);
+    write(
+        &dir.join("summary.json"),
+        &(serde_json::to_string_pretty(&summary)? + "\n"),
+    )?;
+    write(
+        &dir.join("report.html"),
+        &report::html(&plan, &result, &summary),
+    )?;
+    let mut text = format!(
+        "{}: {} — {} of {} legs driven, {:.1} % of the plate scanned, {} of {} gauges, {} indication sample(s), {} of {} frames refused; {:.0} s of mission in {:.1} s ({}× real time).",
+        m.name,
+        result.stop.message,
+        result.legs_done,
+        result.legs_total,
+        result.coverage * 100.0,
+        result.gauges.len(),
+        plan.layout.gauges.len(),
+        result.indications.len(),
+        result.refused_frames,
+        result.frames,
+        result.run_time_s,
+        result.wall_time_s,
+        summary["speed_up"]
+    );
+    if let Some(t) = result.truth {
+        text.push_str(&format!(
+            " Against truth: cross-track {:.1} ± {:.1} mm (mean |e| {:.1} mm), edge estimate RMSE {:.1} mm, skew RMSE {:.2}°.",
+            t.cross_track_error_mm.mean, t.cross_track_error_mm.sd, t.cross_track_error_mm.mean_abs, t.edge_estimate_error_mm.rmse, t.skew_error_deg.rmse
+        ));
+    }
+    text.push_str(&format!(" Report: {}", dir.join("report.html").display()));
+    super::out(&text)?;
+    if result.stop.kind == "completed" {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        eprintln!(
+            "{}: stopped ({}): {}",
+            a.mission.display(),
+            result.stop.kind,
+            result.stop.message
+        );
+        Ok(ExitCode::from(EXIT_STOPPED))
+    }
+}

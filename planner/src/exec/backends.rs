@@ -1,0 +1,158 @@
+//! The built-in back ends, chosen by name from the mission: the simulator's camera, drive and
+//! probe (sharing one world) and the depth-edge localizer.
+
+use crate::mission::file::DefectKindFile;
+use crate::mission::model::Mission;
+use planner_depth_edge::DepthEdge;
+use planner_sdk::math::Point2;
+use planner_sdk::{Drive, FrameSource, Localizer, Probe};
+use planner_sim::{
+    Defect, DefectKind, SimCamera, SimDrive, SimProbe, TruthProbe, World, WorldConfig,
+};
+use std::cell::RefCell;
+use std::rc::Rc;
+use thiserror::Error;
+
+/// Why the back ends could not be set up.
+#[derive(Debug, Error)]
+pub enum BackendError {
+    /// No built-in plugin of that name for the slot.
+    #[error("{slot}: unknown plugin {name:?} (built-in: {known})")]
+    Unknown {
+        /// The mission slot.
+        slot: &'static str,
+        /// The name given.
+        name: String,
+        /// What is available.
+        known: &'static str,
+    },
+    /// The plugin rejected its configuration.
+    #[error("{slot}: plugin {name} rejected its configuration: {message}")]
+    Config {
+        /// The mission slot.
+        slot: &'static str,
+        /// The plugin.
+        name: String,
+        /// Its message.
+        message: String,
+    },
+}
+
+/// The plugins a run talks to, and the simulator's ground truth for the report.
+pub struct Backends {
+    /// Depth frames.
+    pub source: Box<dyn FrameSource>,
+    /// Localizer.
+    pub localizer: Box<dyn Localizer>,
+    /// Drive.
+    pub drive: Box<dyn Drive>,
+    /// Probe.
+    pub probe: Box<dyn Probe>,
+    /// Ground truth, in simulation only.
+    pub truth: Option<TruthProbe>,
+}
+
+/// The simulated world a mission describes.
+pub fn world(m: &Mission) -> World {
+    let s = &m.simulation;
+    let profile = if s.profile == "exact" {
+        planner_scene::Profile::EXACT
+    } else {
+        planner_scene::profile::by_name(&s.profile).unwrap_or(planner_scene::Profile::EXACT)
+    };
+    World::new(WorldConfig {
+        seed: s.seed,
+        length: m.plate.length,
+        width: m.plate.width,
+        thickness: m.plate.thickness,
+        thickness_variation: s.thickness_variation,
+        defects: s
+            .defects
+            .iter()
+            .map(|d| Defect {
+                kind: match d.kind {
+                    DefectKindFile::Lamination => DefectKind::Lamination,
+                    DefectKindFile::Inclusion => DefectKind::Inclusion,
+                },
+                x: d.x,
+                y: d.y,
+                diameter: d.diameter,
+                depth: d.depth,
+            })
+            .collect(),
+        start: m.start.pose,
+        track_width: m.crawler.track_width,
+        skid_factor: 1.0,
+        wheel_radius: m.crawler.wheel_radius,
+        counts_per_rev: m.crawler.encoder_counts_per_rev,
+        motor_mismatch: s.motor_mismatch,
+        slip: s.slip,
+        footprint: (m.crawler.footprint_length, m.crawler.footprint_width),
+        probe: Point2::new(m.probe.x, m.probe.y),
+        probe_width: m.probe.footprint_width,
+        mount: m.crawler.camera.mount,
+        pitch_error: s.pitch_error,
+        roll_error: s.roll_error,
+        intrinsics: m.crawler.camera.intrinsics,
+        profile,
+        blank_frames_after: s.blank_frames_after,
+        drive_silent_after: s.drive_silent_after,
+    })
+}
+
+/// Sets up the mission's back ends.
+pub fn build(m: &Mission) -> Result<Backends, BackendError> {
+    let shared = Rc::new(RefCell::new(world(m)));
+    let loc = &m.localization.plugin;
+    let localizer: Box<dyn Localizer> = match loc.plugin.as_str() {
+        planner_depth_edge::NAME => {
+            let text = if loc.config.is_null() {
+                String::new()
+            } else {
+                loc.config.to_string()
+            };
+            Box::new(
+                DepthEdge::from_config_json(&text).map_err(|e| BackendError::Config {
+                    slot: "localization",
+                    name: loc.plugin.clone(),
+                    message: e.to_string(),
+                })?,
+            )
+        }
+        other => {
+            return Err(BackendError::Unknown {
+                slot: "localization",
+                name: other.into(),
+                known: "depth-edge",
+            });
+        }
+    };
+    let source: Box<dyn FrameSource> = Box::new(SimCamera::new(shared.clone()));
+    let drive: Box<dyn Drive> = match m.drive.plugin.as_str() {
+        "sim" => Box::new(SimDrive::new(shared.clone())),
+        other => {
+            return Err(BackendError::Unknown {
+                slot: "drive",
+                name: other.into(),
+                known: "sim",
+            });
+        }
+    };
+    let probe: Box<dyn Probe> = match m.probe.plugin.plugin.as_str() {
+        "sim-ut" => Box::new(SimProbe::new(shared.clone())),
+        other => {
+            return Err(BackendError::Unknown {
+                slot: "probe",
+                name: other.into(),
+                known: "sim-ut",
+            });
+        }
+    };
+    Ok(Backends {
+        source,
+        localizer,
+        drive,
+        probe,
+        truth: Some(TruthProbe::new(shared)),
+    })
+}

@@ -1,0 +1,53 @@
+//! Time for the executor: simulated time advances as fast as the machine allows; on hardware
+//! the loop waits for the wall clock.
+
+use std::time::{Duration, Instant};
+
+/// A clock the control loop runs on.
+pub trait Clock {
+    /// Seconds since the run started.
+    fn now(&self) -> f64;
+    /// Waits until `t` seconds since the start (simulated clocks just jump there).
+    fn wait_until(&mut self, t: f64);
+}
+
+/// Simulated time.
+#[derive(Debug, Default)]
+pub struct SimClock {
+    t: f64,
+}
+
+impl Clock for SimClock {
+    fn now(&self) -> f64 {
+        self.t
+    }
+    fn wait_until(&mut self, t: f64) {
+        self.t = self.t.max(t);
+    }
+}
+
+/// The wall clock.
+#[derive(Debug)]
+pub struct WallClock {
+    start: Instant,
+}
+
+impl Default for WallClock {
+    fn default() -> Self {
+        WallClock {
+            start: Instant::now(),
+        }
+    }
+}
+
+impl Clock for WallClock {
+    fn now(&self) -> f64 {
+        self.start.elapsed().as_secs_f64()
+    }
+    fn wait_until(&mut self, t: f64) {
+        let now = self.now();
+        if t > now {
+            std::thread::sleep(Duration::from_secs_f64(t - now));
+        }
+    }
+}

@@ -1,0 +1,883 @@
+//! The executor: runs a plan leg by leg in closed loop. Per tick: read the encoders, predict,
+//! get a frame, localize, fuse, check safety, steer with the target system, command the drive,
+//! trigger the probe, and record. The same loop runs the simulator's back ends and hardware;
+//! only the clock differs.
+//!
+//! Any stop (clearance, lost localization, a drive or plugin fault, the watchdog, an e-stop)
+//! halts the crawler, ends the mission with its reason, and keeps everything recorded so far.
+
+pub mod backends;
+pub mod clock;
+pub mod control;
+pub mod fusion;
+pub mod records;
+pub mod stats;
+
+use crate::coverage::{self, Rect};
+use crate::legs::{direction, side_edges};
+use crate::plan::{Plan, PlannedLeg};
+use backends::Backends;
+use clock::Clock;
+use control::TargetSystem;
+use fusion::{EdgeState, Fusion, Noise};
+use planner_sdk::math::{Point2, Real, Vector3};
+use planner_sdk::{
+    DepthFrame, EdgeEstimate, EdgeSide, EstimateQuality, Guidance, LegKind, Localization,
+    LocalizationContext, Pose2, StopCondition, Travel, WheelSpeeds,
+};
+use records::{Recorder, cell};
+use serde::Serialize;
+use stats::{Figures, Stat};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// Past this distance beyond its raster start the edge ahead leaves too little plate for the
+/// parallel-edge raster (100 mm of raster plus 20 mm short of the edge), m.
+const BLIND_MARGIN: Real = 0.12;
+
+/// Why the run ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Stop {
+    /// `completed`, `clearance`, `localization-lost`, `drive-fault`, `plugin-fault`,
+    /// `watchdog`, `e-stop`, `leg-overrun` or `record-error`.
+    pub kind: &'static str,
+    /// What happened, for people.
+    pub message: String,
+    /// The leg it happened on.
+    pub leg: Option<usize>,
+    /// Run time, s.
+    pub time_s: Real,
+}
+
+/// One spot gauge taken.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GaugeTaken {
+    /// Gauge id in the layout.
+    pub gauge: usize,
+    /// Estimated plate position of the probe, m.
+    pub at: Point2,
+    /// Thickness read, m.
+    pub thickness: Real,
+    /// Run time, s.
+    pub time_s: Real,
+    /// Leg number.
+    pub leg: usize,
+    /// True probe position, m (simulation).
+    pub true_at: Option<Point2>,
+}
+
+/// One line-scan indication.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct IndicationSeen {
+    /// Estimated plate position of the probe, m.
+    pub at: Point2,
+    /// Depth, m.
+    pub depth: Real,
+    /// Amplitude, 0..1.
+    pub amplitude: Real,
+    /// Back-wall amplitude, 0..1.
+    pub back_wall: Real,
+    /// Leg.
+    pub leg: usize,
+    /// Run time, s.
+    pub time_s: Real,
+}
+
+/// Errors against ground truth (simulation), like the paper's Section IV.B.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TruthFigures {
+    /// True distance to the followed edge minus the leg's target offset, mm.
+    pub cross_track_error_mm: Figures,
+    /// Estimated minus true distance to the followed edge, mm.
+    pub edge_estimate_error_mm: Figures,
+    /// Estimated minus true skew, degrees.
+    pub skew_error_deg: Figures,
+    /// Least true footprint-to-edge distance over the run, mm (negative: off the plate).
+    pub min_clearance_mm: Real,
+}
+
+/// What a run did.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunResult {
+    /// Why it ended.
+    pub stop: Stop,
+    /// Legs completed.
+    pub legs_done: usize,
+    /// Legs in the plan.
+    pub legs_total: usize,
+    /// Scan legs completed.
+    pub scan_legs_done: usize,
+    /// Simulated (or wall) run time, s.
+    pub run_time_s: Real,
+    /// Wall-clock time the run took, s.
+    pub wall_time_s: Real,
+    /// Frames localized.
+    pub frames: usize,
+    /// Of which refused.
+    pub refused_frames: usize,
+    /// Gauges taken.
+    pub gauges: Vec<GaugeTaken>,
+    /// Indications seen.
+    pub indications: Vec<IndicationSeen>,
+    /// Estimated path of the crawler origin, m (one point per tick).
+    pub path: Vec<Point2>,
+    /// True path, m (simulation).
+    pub true_path: Vec<Point2>,
+    /// Where frames were refused, m (estimated).
+    pub refused_at: Vec<Point2>,
+    /// Fraction of the plate the probe covered along the true path (or the estimated one on
+    /// hardware).
+    pub coverage: Real,
+    /// Ground-truth figures (simulation).
+    pub truth: Option<TruthFigures>,
+}
+
+/// Progress reported every tick.
+#[derive(Debug, Clone, Copy)]
+pub struct Progress {
+    /// Current leg number.
+    pub leg: usize,
+    /// Legs in the plan.
+    pub legs: usize,
+    /// Distance driven so far, m.
+    pub driven: Real,
+    /// Planned time left, s.
+    pub time_left: Real,
+}
+
+/// Options of a run.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Set from outside to e-stop the run.
+    pub estop: Arc<AtomicBool>,
+}
+
+/// The edge-relative frame of one leg.
+#[derive(Debug, Clone, Copy)]
+struct LegFrame {
+    travel: Travel,
+    along_extent: Real,
+    across_extent: Real,
+    /// The state's edge lies at cross = 0.
+    edge_low: bool,
+    /// Side of the crawler that edge is on.
+    side: EdgeSide,
+    /// Target distance to it, m.
+    target: Real,
+    /// Localize against it (with this raster start), or dead-reckon.
+    localize: Option<Real>,
+}
+
+fn wrap(a: Real) -> Real {
+    let mut a = a;
+    while a > std::f64::consts::PI {
+        a -= std::f64::consts::TAU;
+    }
+    while a <= -std::f64::consts::PI {
+        a += std::f64::consts::TAU;
+    }
+    a
+}
+
+impl LegFrame {
+    fn new(plan: &Plan, leg: &PlannedLeg) -> LegFrame {
+        let p = &plan.mission.plate;
+        let t = leg.travel;
+        let (lo, _) = side_edges(t);
+        let (along_extent, across_extent) = (p.extent_along(t), p.extent_across(t));
+        let cross = crate::transit::cross(t, leg.from);
+        match leg.guidance {
+            Guidance::ParallelEdge {
+                edge,
+                side,
+                offset,
+                raster_start,
+            } => LegFrame {
+                travel: t,
+                along_extent,
+                across_extent,
+                edge_low: edge == lo,
+                side,
+                target: offset,
+                localize: Some(raster_start),
+            },
+            Guidance::Odometry { .. } => LegFrame {
+                travel: t,
+                along_extent,
+                across_extent,
+                edge_low: true,
+                side: t.side_of(lo).unwrap_or(EdgeSide::Right),
+                target: cross,
+                localize: None,
+            },
+        }
+    }
+
+    fn state_of(&self, pose: &Pose2) -> EdgeState {
+        let (along, cross) = if self.travel.along_x() {
+            (pose.x, pose.y)
+        } else {
+            (pose.y, pose.x)
+        };
+        EdgeState {
+            e: if self.edge_low {
+                cross
+            } else {
+                self.across_extent - cross
+            },
+            psi: wrap(pose.heading - self.travel.heading()),
+            s: if direction(self.travel) > 0.0 {
+                self.along_extent - along
+            } else {
+                along
+            },
+        }
+    }
+
+    fn pose_of(&self, x: &EdgeState) -> Pose2 {
+        let cross = if self.edge_low {
+            x.e
+        } else {
+            self.across_extent - x.e
+        };
+        let along = if direction(self.travel) > 0.0 {
+            self.along_extent - x.s
+        } else {
+            x.s
+        };
+        let (px, py) = if self.travel.along_x() {
+            (along, cross)
+        } else {
+            (cross, along)
+        };
+        Pose2::new(px, py, self.travel.heading() + x.psi)
+    }
+}
+
+struct Runner<'a> {
+    plan: &'a Plan,
+    b: &'a mut Backends,
+    rec: &'a mut Recorder,
+    clock: &'a mut dyn Clock,
+    opts: &'a RunOptions,
+    progress: &'a mut dyn FnMut(&Progress),
+    t: Real,
+    dt: Real,
+    enc: planner_sdk::EncoderCounts,
+    pose: Pose2,
+    driven: Real,
+    frames: usize,
+    refused_frames: usize,
+    result_gauges: Vec<GaugeTaken>,
+    indications: Vec<IndicationSeen>,
+    path: Vec<Point2>,
+    true_path: Vec<Point2>,
+    refused_at: Vec<Point2>,
+    probe_track: Vec<(Point2, Point2, bool)>,
+    cross: Stat,
+    edge_err: Stat,
+    skew_err: Stat,
+    min_clearance: Real,
+    wall_start: Instant,
+    time_left: Real,
+}
+
+type Halt = Stop;
+
+impl Runner<'_> {
+    fn halt(&mut self, kind: &'static str, message: String, leg: Option<usize>) -> Halt {
+        let _ = self.b.drive.estop();
+        let _ = self.rec.log(
+            self.t,
+            &format!(
+                "STOP ({kind}) on leg {}: {message}",
+                leg.map_or("-".into(), |l| l.to_string())
+            ),
+        );
+        Stop {
+            kind,
+            message,
+            leg,
+            time_s: self.t,
+        }
+    }
+
+    /// Advances one tick: the clock, the e-stop, the encoders. Returns the wheel displacements.
+    fn tick(&mut self, leg: usize) -> Result<(Real, Real), Halt> {
+        self.t += self.dt;
+        self.clock.wait_until(self.t);
+        if self.opts.estop.load(Ordering::Relaxed) {
+            return Err(self.halt("e-stop", "e-stop pressed".into(), Some(leg)));
+        }
+        let enc = match self.b.drive.encoders() {
+            Ok(e) => e,
+            Err(e) => {
+                return Err(self.halt(
+                    "drive-fault",
+                    format!("{}: {e}", self.b.drive.name()),
+                    Some(leg),
+                ));
+            }
+        };
+        let m = &self.plan.mission.crawler;
+        let per_count = std::f64::consts::TAU * m.wheel_radius / m.encoder_counts_per_rev as Real;
+        let dl = (enc.left - self.enc.left) as Real * per_count;
+        let dr = (enc.right - self.enc.right) as Real * per_count;
+        self.enc = enc;
+        Ok((dl, dr))
+    }
+
+    fn command(&mut self, w: WheelSpeeds, leg: usize) -> Result<(), Halt> {
+        if let Err(e) = self.b.drive.command(w, self.dt) {
+            return Err(self.halt(
+                "drive-fault",
+                format!("{}: {e}", self.b.drive.name()),
+                Some(leg),
+            ));
+        }
+        Ok(())
+    }
+
+    fn probe_point(&self, pose: &Pose2) -> Point2 {
+        let p = &self.plan.mission.probe;
+        pose.to_plate(Point2::new(p.x, p.y))
+    }
+
+    /// Pivots in place by `angle` radians (CCW positive), measured on the encoders.
+    fn pivot(&mut self, angle: Real, leg: usize) -> Result<(), Halt> {
+        let m = &self.plan.mission;
+        let track = m.crawler.track_width;
+        let v = m.control.set_speed.min(m.crawler.max_speed);
+        let sign = angle.signum();
+        let mut turned = 0.0;
+        let half_step = v * self.dt / track;
+        let limit = self.t + 4.0 * angle.abs() * track / (2.0 * v) + 10.0;
+        while sign * turned < angle.abs() - half_step {
+            let (dl, dr) = self.tick(leg)?;
+            turned += (dr - dl) / track;
+            self.command(
+                WheelSpeeds {
+                    left: -sign * v,
+                    right: sign * v,
+                },
+                leg,
+            )?;
+            if self.t > limit {
+                return Err(self.halt(
+                    "leg-overrun",
+                    format!("pivot of {:.0}° did not complete", angle.to_degrees()),
+                    Some(leg),
+                ));
+            }
+        }
+        self.command(WheelSpeeds::default(), leg)?;
+        self.pose.heading += turned;
+        Ok(())
+    }
+
+    fn localize(
+        &mut self,
+        lf: &LegFrame,
+        fusion: &mut Fusion,
+        leg: usize,
+    ) -> Result<(Option<EdgeEstimate>, Option<String>), Halt> {
+        let Some(raster_start) = lf.localize else {
+            return Ok((None, None));
+        };
+        let m = &self.plan.mission;
+        let k = self.b.source.intrinsics();
+        let x = fusion.state();
+        let previous = EdgeEstimate {
+            edge_side: lf.side,
+            parallel_distance: x.e,
+            skew: x.psi,
+            perpendicular_distance: (x.s < self.plan.geometry.furthest_ahead).then_some(x.s),
+            quality: EstimateQuality::default(),
+        };
+        let frame = match self.b.source.frame(self.t) {
+            Ok(Some(f)) => f,
+            Ok(None) => return Ok((None, Some("no frame".into()))),
+            Err(e) => {
+                return Err(self.halt(
+                    "plugin-fault",
+                    format!("{}: {e}", self.b.source.name()),
+                    Some(leg),
+                ));
+            }
+        };
+        let frame = DepthFrame {
+            data: frame,
+            intrinsics: &k,
+            time_s: self.t,
+        };
+        let ctx = LocalizationContext {
+            mount: &m.crawler.camera.mount,
+            plate_thickness: m.plate.thickness,
+            edge_side: lf.side,
+            raster_start: Some(raster_start),
+            previous: Some(&previous),
+        };
+        self.frames += 1;
+        match self.b.localizer.localize(&frame, &ctx) {
+            Ok(Localization::Estimate(e)) => {
+                fusion.update(&e);
+                Ok((Some(e), None))
+            }
+            Ok(Localization::Refused(r)) => {
+                self.refused_frames += 1;
+                Ok((None, Some(r.reason)))
+            }
+            Err(e) => Err(self.halt(
+                "plugin-fault",
+                format!("{}: {e}", self.b.localizer.name()),
+                Some(leg),
+            )),
+        }
+    }
+
+    fn drive_leg(&mut self, leg: &PlannedLeg) -> Result<(), Halt> {
+        let m = &self.plan.mission;
+        let n = leg.number;
+        if leg.turn_before_deg != 0.0 {
+            self.pivot(leg.turn_before_deg.to_radians(), n)?;
+        }
+        let lf = LegFrame::new(self.plan, leg);
+        let sigma = Vector3::new(0.01, 1.0f64.to_radians(), 0.02);
+        let mut fusion = Fusion::new(
+            m.control.fusion == crate::mission::file::FusionMode::Kalman,
+            lf.side,
+            lf.state_of(&self.pose),
+            sigma,
+            Noise {
+                slip: m.simulation.slip.max(0.005) * 2.0,
+                ..Noise::default()
+            },
+        );
+        let ts = TargetSystem {
+            lookahead: m.control.lookahead,
+            set_speed: m.control.set_speed,
+            kp: m.control.kp,
+            max_speed: m.crawler.max_speed,
+        };
+        let safety = &m.safety;
+        let (half_l, half_w) = (
+            m.crawler.footprint_length / 2.0,
+            m.crawler.footprint_width / 2.0,
+        );
+        let mut refused_run = 0u32;
+        let mut last_refusal = String::new();
+        // Settle after a pivot (and at the start): localize standing still before moving.
+        let settle_ticks = if leg.turn_before_deg != 0.0 || n == 1 {
+            (m.control.turn_settle / self.dt).round() as usize
+        } else {
+            0
+        };
+        let t0 = self.t;
+        let start_driven = self.driven;
+        let dir = direction(leg.travel);
+        let along = |p: &Pose2| if leg.travel.along_x() { p.x } else { p.y };
+        let mut next_gauge = 0;
+        let mut tick_no = 0usize;
+        let deadline = t0 + 3.0 * leg.duration + 30.0;
+        loop {
+            let wall = Instant::now();
+            let (dl, dr) = self.tick(n)?;
+            fusion.predict(dl, dr, m.crawler.track_width);
+            self.driven += 0.5 * (dl + dr);
+            let (meas, refused) = self.localize(&lf, &mut fusion, n)?;
+            // In the last stretch before the edge ahead the raster runs off the plate and the
+            // crawler holds its line on odometry: refusals there are expected, not a loss.
+            let blind = lf
+                .localize
+                .is_some_and(|start| fusion.state().s < start + BLIND_MARGIN);
+            match &refused {
+                Some(r) if !blind => {
+                    refused_run += 1;
+                    last_refusal = r.clone();
+                }
+                Some(_) => {}
+                None if meas.is_some() => refused_run = 0,
+                None => {}
+            }
+            let x = fusion.state();
+            self.pose = lf.pose_of(&x);
+            if refused.is_some() {
+                self.refused_at.push(self.pose.point());
+            }
+            if refused_run >= safety.stop_after_refused_frames {
+                return Err(self.halt(
+                    "localization-lost",
+                    format!("{refused_run} consecutive frames refused (last: {last_refusal})"),
+                    Some(n),
+                ));
+            }
+            let settling = tick_no < settle_ticks;
+            tick_no += 1;
+            // Safety, always on: the estimate must keep the footprint clear of the edges it
+            // knows of.
+            if lf.localize.is_some() && x.e - half_w < safety.min_edge_clearance {
+                return Err(self.halt(
+                    "clearance",
+                    format!("estimated {:.0} mm from the followed edge, footprint within the {:.0} mm minimum", x.e * 1e3, safety.min_edge_clearance * 1e3),
+                    Some(n),
+                ));
+            }
+            if x.s - half_l < safety.min_edge_clearance {
+                return Err(self.halt(
+                    "clearance",
+                    format!("estimated {:.0} mm from the edge ahead, footprint within the {:.0} mm minimum", x.s * 1e3, safety.min_edge_clearance * 1e3),
+                    Some(n),
+                ));
+            }
+            let done = !settling
+                && match leg.stop {
+                    StopCondition::EdgeAhead { distance, .. } => x.s <= distance,
+                    StopCondition::Odometry { distance } => self.driven - start_driven >= distance,
+                };
+            // Gauge stops: stop, measure, record, go on.
+            while !settling
+                && next_gauge < leg.gauges.len()
+                && dir * (along(&self.pose) - leg.gauges[next_gauge].along) >= 0.0
+            {
+                self.command(WheelSpeeds::default(), n)?;
+                let dwell_ticks = (m.probe.gauge_dwell / self.dt).ceil() as usize;
+                for _ in 0..dwell_ticks.max(1) {
+                    let (dl, dr) = self.tick(n)?;
+                    fusion.predict(dl, dr, m.crawler.track_width);
+                    self.command(WheelSpeeds::default(), n)?;
+                }
+                let reading = match self.b.probe.gauge() {
+                    Ok(r) => r,
+                    Err(e) => {
+                        return Err(self.halt(
+                            "plugin-fault",
+                            format!("{}: {e}", self.b.probe.name()),
+                            Some(n),
+                        ));
+                    }
+                };
+                let g = &leg.gauges[next_gauge];
+                let at = self.probe_point(&self.pose);
+                let true_at = self.b.truth.as_ref().map(|t| self.probe_point(&t.pose()));
+                let planned = &self.plan.layout.gauges[g.gauge];
+                let row = format!(
+                    "G{},{:.1},{:.1},{:.3},{:.2},{n},{:.1},{:.1},{},{}",
+                    g.gauge + 1,
+                    at.x * 1e3,
+                    at.y * 1e3,
+                    reading.thickness * 1e3,
+                    self.t,
+                    planned.x * 1e3,
+                    planned.y * 1e3,
+                    cell(true_at.map(|p| p.x * 1e3), 1),
+                    cell(true_at.map(|p| p.y * 1e3), 1)
+                );
+                self.record(|r| r.gauge(&row))?;
+                self.result_gauges.push(GaugeTaken {
+                    gauge: g.gauge,
+                    at,
+                    thickness: reading.thickness,
+                    time_s: self.t,
+                    leg: n,
+                    true_at,
+                });
+                next_gauge += 1;
+            }
+            let probe_at = self.probe_point(&self.pose);
+            if leg.probe_on && !settling && !done {
+                let s = match self.b.probe.sample() {
+                    Ok(s) => s,
+                    Err(e) => {
+                        return Err(self.halt(
+                            "plugin-fault",
+                            format!("{}: {e}", self.b.probe.name()),
+                            Some(n),
+                        ));
+                    }
+                };
+                let row = format!(
+                    "{:.2},{n},{},{:.1},{:.1},{:.1},{},{}",
+                    self.t,
+                    leg.line.map_or(0, |l| l + 1),
+                    probe_at.x * 1e3,
+                    probe_at.y * 1e3,
+                    s.back_wall * 100.0,
+                    cell(s.indication.map(|i| i.depth * 1e3), 2),
+                    cell(s.indication.map(|i| i.amplitude * 100.0), 1)
+                );
+                self.record(|r| r.scan(&row))?;
+                if let Some(i) = s.indication {
+                    self.indications.push(IndicationSeen {
+                        at: probe_at,
+                        depth: i.depth,
+                        amplitude: i.amplitude,
+                        back_wall: s.back_wall,
+                        leg: n,
+                        time_s: self.t,
+                    });
+                }
+            }
+            let factor = if refused_run >= safety.slow_after_refused_frames {
+                0.5
+            } else {
+                1.0
+            };
+            let cmd = if done || settling {
+                WheelSpeeds::default()
+            } else {
+                ts.command(lf.side, x.e, x.psi, lf.target, factor)
+            };
+            self.command(cmd, n)?;
+            // Ground truth, for the report only.
+            let truth = self.b.truth.as_ref().map(|t| (t.pose(), t.clearance()));
+            if let Some((tp, clearance)) = truth {
+                self.min_clearance = self.min_clearance.min(clearance);
+                let tx = lf.state_of(&tp);
+                if lf.localize.is_some() && !settling {
+                    self.cross.add(tx.e - lf.target);
+                    self.edge_err.add(x.e - tx.e);
+                    self.skew_err.add(x.psi - tx.psi);
+                }
+                self.true_path.push(tp.point());
+                let tprobe = self.probe_point(&tp);
+                self.probe_track
+                    .push((tprobe, tprobe, leg.probe_on && !settling && !done));
+            } else {
+                self.probe_track
+                    .push((probe_at, probe_at, leg.probe_on && !settling && !done));
+            }
+            self.path.push(self.pose.point());
+            let tx = truth.map(|(tp, c)| (tp, lf.state_of(&tp), c));
+            let row = format!(
+                "{:.2},{n},{},{:.1},{:.1},{:.3},{:.2},{:.3},{:.1},{},{},{},{},{:.1},{:.1},{},{},{},{},{},{}",
+                self.t,
+                kind_name(leg.kind),
+                self.pose.x * 1e3,
+                self.pose.y * 1e3,
+                self.pose.heading.to_degrees(),
+                x.e * 1e3,
+                x.psi.to_degrees(),
+                x.s * 1e3,
+                cell(meas.map(|e| e.parallel_distance * 1e3), 2),
+                cell(meas.map(|e| e.skew.to_degrees()), 3),
+                cell(
+                    meas.and_then(|e| e.perpendicular_distance).map(|d| d * 1e3),
+                    1
+                ),
+                refused
+                    .as_deref()
+                    .map(|r| format!("\"{}\"", r.replace('"', "'")))
+                    .unwrap_or_default(),
+                cmd.left * 1e3,
+                cmd.right * 1e3,
+                cell(tx.map(|t| t.0.x * 1e3), 1),
+                cell(tx.map(|t| t.0.y * 1e3), 1),
+                cell(tx.map(|t| t.0.heading.to_degrees()), 3),
+                cell(tx.map(|t| t.1.e * 1e3), 2),
+                cell(tx.map(|t| t.1.psi.to_degrees()), 3),
+                cell(tx.map(|t| t.2 * 1e3), 1),
+            );
+            self.record(|r| r.track(&row))?;
+            (self.progress)(&Progress {
+                leg: n,
+                legs: self.plan.legs.len(),
+                driven: self.driven,
+                time_left: (self.time_left - (self.t - t0)).max(0.0),
+            });
+            if done {
+                self.command(WheelSpeeds::default(), n)?;
+                return Ok(());
+            }
+            if wall.elapsed().as_secs_f64() > safety.watchdog {
+                return Err(self.halt(
+                    "watchdog",
+                    format!(
+                        "control loop took {:.0} ms (limit {:.0} ms)",
+                        wall.elapsed().as_secs_f64() * 1e3,
+                        safety.watchdog * 1e3
+                    ),
+                    Some(n),
+                ));
+            }
+            if self.t > deadline {
+                return Err(self.halt(
+                    "leg-overrun",
+                    format!(
+                        "leg not finished after {:.0} s (planned {:.0} s)",
+                        self.t - t0,
+                        leg.duration
+                    ),
+                    Some(n),
+                ));
+            }
+        }
+    }
+
+    fn record(&mut self, f: impl FnOnce(&mut Recorder) -> std::io::Result<()>) -> Result<(), Halt> {
+        if let Err(e) = f(self.rec) {
+            return Err(self.halt(
+                "record-error",
+                format!(
+                    "cannot write the run's records in {}: {e}",
+                    self.rec.dir().display()
+                ),
+                None,
+            ));
+        }
+        Ok(())
+    }
+}
+
+fn kind_name(k: LegKind) -> &'static str {
+    match k {
+        LegKind::Scan => "scan",
+        LegKind::Gauge => "gauge",
+        LegKind::Transit => "transit",
+    }
+}
+
+/// Runs `plan` on `b`, recording into `rec`.
+pub fn run(
+    plan: &Plan,
+    b: &mut Backends,
+    rec: &mut Recorder,
+    clock: &mut dyn Clock,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(&Progress),
+) -> RunResult {
+    let m = &plan.mission;
+    let start = m.start.pose;
+    let mut r = Runner {
+        plan,
+        t: clock.now(),
+        dt: 1.0 / m.control.rate_hz,
+        enc: Default::default(),
+        // The crawler knows where it was put down, not how askew: the first fix tells.
+        pose: Pose2::new(start.x, start.y, m.start.travel.heading()),
+        driven: 0.0,
+        frames: 0,
+        refused_frames: 0,
+        result_gauges: Vec::new(),
+        indications: Vec::new(),
+        path: Vec::new(),
+        true_path: Vec::new(),
+        refused_at: Vec::new(),
+        probe_track: Vec::new(),
+        cross: Stat::default(),
+        edge_err: Stat::default(),
+        skew_err: Stat::default(),
+        min_clearance: Real::INFINITY,
+        wall_start: Instant::now(),
+        time_left: plan.totals.duration,
+        b,
+        rec,
+        clock,
+        opts,
+        progress,
+    };
+    let _ = r.rec.log(
+        r.t,
+        &format!(
+            "mission {} on plate {}: {} legs",
+            m.name,
+            m.plate.id,
+            plan.legs.len()
+        ),
+    );
+    let mut legs_done = 0;
+    let mut scan_done = 0;
+    let outcome = (|| -> Result<(), Halt> {
+        if let Err(e) = r.b.drive.enable() {
+            return Err(r.halt("drive-fault", format!("{}: {e}", r.b.drive.name()), None));
+        }
+        r.enc = match r.b.drive.encoders() {
+            Ok(e) => e,
+            Err(e) => {
+                return Err(r.halt("drive-fault", format!("{}: {e}", r.b.drive.name()), None));
+            }
+        };
+        for leg in &plan.legs {
+            let _ = r.rec.log(
+                r.t,
+                &format!(
+                    "leg {} ({}) {}",
+                    leg.number,
+                    kind_name(leg.kind),
+                    leg.travel
+                ),
+            );
+            r.drive_leg(leg)?;
+            r.time_left -= leg.duration;
+            legs_done += 1;
+            if leg.kind == LegKind::Scan {
+                scan_done += 1;
+            }
+        }
+        let _ = r.b.drive.stop();
+        Ok(())
+    })();
+    let stop = match outcome {
+        Ok(()) => Stop {
+            kind: "completed",
+            message: format!("all {} legs driven", plan.legs.len()),
+            leg: None,
+            time_s: r.t,
+        },
+        Err(s) => s,
+    };
+    let _ = r
+        .rec
+        .log(r.t, &format!("end: {} ({})", stop.kind, stop.message));
+    // Coverage along the recorded probe track: strips between consecutive scanning ticks.
+    let half = m.probe.footprint_width / 2.0;
+    let strips: Vec<Rect> = r
+        .probe_track
+        .windows(2)
+        .filter(|w| w[0].2 && w[1].2)
+        .map(|w| {
+            let (a, b) = (w[0].0, w[1].0);
+            let d = b - a;
+            if d.x.abs() >= d.y.abs() {
+                Rect {
+                    x0: a.x.min(b.x),
+                    x1: a.x.max(b.x),
+                    y0: 0.5 * (a.y + b.y) - half,
+                    y1: 0.5 * (a.y + b.y) + half,
+                }
+            } else {
+                Rect {
+                    x0: 0.5 * (a.x + b.x) - half,
+                    x1: 0.5 * (a.x + b.x) + half,
+                    y0: a.y.min(b.y),
+                    y1: a.y.max(b.y),
+                }
+            }
+        })
+        .collect();
+    let coverage =
+        coverage::measure(&strips, m.plate.length, m.plate.width, m.pattern.edge_band).plate;
+    let truth = r.b.truth.is_some().then(|| TruthFigures {
+        cross_track_error_mm: r.cross.figures(1e3),
+        edge_estimate_error_mm: r.edge_err.figures(1e3),
+        skew_error_deg: r.skew_err.figures(180.0 / std::f64::consts::PI),
+        min_clearance_mm: r.min_clearance * 1e3,
+    });
+    RunResult {
+        stop,
+        legs_done,
+        legs_total: plan.legs.len(),
+        scan_legs_done: scan_done,
+        run_time_s: r.t,
+        wall_time_s: r.wall_start.elapsed().as_secs_f64(),
+        frames: r.frames,
+        refused_frames: r.refused_frames,
+        gauges: r.result_gauges,
+        indications: r.indications,
+        path: r.path,
+        true_path: r.true_path,
+        refused_at: r.refused_at,
+        coverage,
+        truth,
+    }
+}

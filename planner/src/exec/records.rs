@@ -1,0 +1,85 @@
+//! The run's records, written as the run goes (each row flushed), so an abort or a crash loses
+//! nothing: `track.csv` (per tick), `gauges.csv`, `scans.csv` and `log.txt`.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// Header of `track.csv`.
+pub const TRACK_HEADER: &str = "time_s,leg,kind,est_x_mm,est_y_mm,est_heading_deg,est_edge_mm,est_skew_deg,est_ahead_mm,\
+meas_edge_mm,meas_skew_deg,meas_ahead_mm,refused,cmd_left_mm_s,cmd_right_mm_s,\
+true_x_mm,true_y_mm,true_heading_deg,true_edge_mm,true_skew_deg,true_clearance_mm";
+/// Header of `gauges.csv`.
+pub const GAUGES_HEADER: &str =
+    "id,x_mm,y_mm,thickness_mm,time_s,leg,planned_x_mm,planned_y_mm,true_x_mm,true_y_mm";
+/// Header of `scans.csv`.
+pub const SCANS_HEADER: &str =
+    "time_s,leg,line,x_mm,y_mm,back_wall_percent,indication_depth_mm,indication_amplitude_percent";
+
+/// The open record files of a run.
+pub struct Recorder {
+    dir: PathBuf,
+    track: BufWriter<File>,
+    gauges: BufWriter<File>,
+    scans: BufWriter<File>,
+    log: BufWriter<File>,
+}
+
+fn open(dir: &Path, name: &str, header: Option<&str>) -> std::io::Result<BufWriter<File>> {
+    let mut w = BufWriter::new(File::create(dir.join(name))?);
+    if let Some(h) = header {
+        writeln!(w, "{h}")?;
+        w.flush()?;
+    }
+    Ok(w)
+}
+
+impl Recorder {
+    /// Creates the run folder's record files.
+    pub fn create(dir: &Path) -> std::io::Result<Recorder> {
+        std::fs::create_dir_all(dir)?;
+        Ok(Recorder {
+            dir: dir.to_path_buf(),
+            track: open(dir, "track.csv", Some(TRACK_HEADER))?,
+            gauges: open(dir, "gauges.csv", Some(GAUGES_HEADER))?,
+            scans: open(dir, "scans.csv", Some(SCANS_HEADER))?,
+            log: open(dir, "log.txt", None)?,
+        })
+    }
+
+    /// The run folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    fn row(w: &mut BufWriter<File>, line: &str) -> std::io::Result<()> {
+        w.write_all(line.as_bytes())?;
+        w.write_all(b"\n")?;
+        w.flush()
+    }
+
+    /// A `track.csv` row.
+    pub fn track(&mut self, line: &str) -> std::io::Result<()> {
+        Self::row(&mut self.track, line)
+    }
+
+    /// A `gauges.csv` row.
+    pub fn gauge(&mut self, line: &str) -> std::io::Result<()> {
+        Self::row(&mut self.gauges, line)
+    }
+
+    /// A `scans.csv` row.
+    pub fn scan(&mut self, line: &str) -> std::io::Result<()> {
+        Self::row(&mut self.scans, line)
+    }
+
+    /// A `log.txt` line, stamped with the run time.
+    pub fn log(&mut self, time_s: f64, line: &str) -> std::io::Result<()> {
+        Self::row(&mut self.log, &format!("[{time_s:9.2} s] {line}"))
+    }
+}
+
+/// A number for a CSV cell, empty when absent.
+pub fn cell(v: Option<f64>, decimals: usize) -> String {
+    v.map(|x| format!("{x:.decimals$}")).unwrap_or_default()
+}
