@@ -66,3 +66,18 @@ start:
   edge: south
   offset_mm: 200
   distance_to_edge_ahead_mm: 1400
+
+# The simulated world `planner run` drives in (ignored on hardware): steel at 240 lux, the
+# camera 0.5° steeper and 0.3° rolled against its nominal mount, a 1 % motor mismatch, and two
+# flaws under the scan lines for the probe to find.
+simulation:
+  seed: 1
+  profile: steel-240lux
+  pitch_error_deg: 0.5
+  roll_error_deg: -0.3
+  motor_mismatch_percent: 1
+  slip_percent: 0.5
+  thickness_variation_mm: 0.1
+  defects:
+    - {kind: lamination, x_mm: 1200, y_mm: 500, diameter_mm: 40, depth_mm: 6}
+    - {kind: inclusion, x_mm: 700, y_mm: 250, diameter_mm: 10, depth_mm: 4}

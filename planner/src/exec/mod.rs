@@ -371,7 +371,6 @@ impl Runner<'_> {
                 ));
             }
         }
-        self.command(WheelSpeeds::default(), leg)?;
         self.pose.heading += turned;
         Ok(())
     }
@@ -540,7 +539,7 @@ impl Runner<'_> {
                 && next_gauge < leg.gauges.len()
                 && dir * (along(&self.pose) - leg.gauges[next_gauge].along) >= 0.0
             {
-                self.command(WheelSpeeds::default(), n)?;
+                // One command per tick: this tick's comes at the end of the loop body.
                 let dwell_ticks = (m.probe.gauge_dwell / self.dt).ceil() as usize;
                 for _ in 0..dwell_ticks.max(1) {
                     let (dl, dr) = self.tick(n)?;
@@ -686,7 +685,6 @@ impl Runner<'_> {
                 time_left: (self.time_left - (self.t - t0)).max(0.0),
             });
             if done {
-                self.command(WheelSpeeds::default(), n)?;
                 return Ok(());
             }
             if wall.elapsed().as_secs_f64() > safety.watchdog {

@@ -78,7 +78,7 @@ impl Default for Config {
             min_edge_points: 40,
             min_ahead_points: 20,
             max_line_residual_mm: 3.0,
-            max_missing_fraction: 0.5,
+            max_missing_fraction: 0.3,
             min_inlier_fraction: 0.6,
         }
     }

@@ -118,6 +118,23 @@ pub struct DepthFrame<'a> {
     pub time_s: Real,
 }
 
+/// The D435's stereo baseline, m.
+pub const D435_BASELINE: Real = 0.050;
+/// Subpixel disparity error of the D435 depth stream in ordinary light.
+pub const D435_SUBPIXEL: Real = 0.08;
+
+/// Depth noise (1 σ) of the D435 at depth `z` m with focal length `fx` px: Z²·subpixel/(f·b).
+pub fn depth_sigma(z: Real, fx: Real) -> Real {
+    z * z * D435_SUBPIXEL / (fx * D435_BASELINE)
+}
+
+/// Furthest depth at which a plate `thickness` m thick still stands out of the floor behind
+/// it: where the noise reaches a third of the thickness (plate and floor three sigma apart).
+/// The localizer refuses beyond it and the planner does not plan beyond it.
+pub fn plate_visible_to(thickness: Real, fx: Real) -> Real {
+    (thickness / 3.0 * fx * D435_BASELINE / D435_SUBPIXEL).sqrt()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -158,21 +175,4 @@ mod tests {
         let (u, v) = k.project(&p).unwrap();
         assert!((u - 100.0).abs() < 1e-9 && (v - 50.0).abs() < 1e-9);
     }
-}
-
-/// The D435's stereo baseline, m.
-pub const D435_BASELINE: Real = 0.050;
-/// Subpixel disparity error of the D435 depth stream in ordinary light.
-pub const D435_SUBPIXEL: Real = 0.08;
-
-/// Depth noise (1 σ) of the D435 at depth `z` m with focal length `fx` px: Z²·subpixel/(f·b).
-pub fn depth_sigma(z: Real, fx: Real) -> Real {
-    z * z * D435_SUBPIXEL / (fx * D435_BASELINE)
-}
-
-/// Furthest depth at which a plate `thickness` m thick still stands out of the floor behind
-/// it: where the noise reaches a third of the thickness (plate and floor three sigma apart).
-/// The localizer refuses beyond it and the planner does not plan beyond it.
-pub fn plate_visible_to(thickness: Real, fx: Real) -> Real {
-    (thickness / 3.0 * fx * D435_BASELINE / D435_SUBPIXEL).sqrt()
 }

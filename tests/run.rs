@@ -1,0 +1,196 @@
+//! `planner run` end to end in simulation: the whole example mission, then the fault cases
+//! (frames going blank mid-leg, a drive that stops answering, polished aluminium), each a safe
+//! stop with everything recorded so far kept.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("planner-run-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn run(mission: &Path, out: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_planner"))
+        .args([
+            "run",
+            mission.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .current_dir(root())
+        .output()
+        .expect("planner runs")
+}
+
+fn summary(out: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary.json"))
+        .expect("JSON")
+}
+
+fn csv_rows(path: &Path) -> Vec<Vec<String>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect()
+}
+
+/// The example mission with `simulation` settings replaced.
+fn variant(name: &str, simulation: &str) -> PathBuf {
+    let text = std::fs::read_to_string(root().join("missions/receipt-2x1-steel.yaml")).unwrap();
+    let cut = text.find("\nsimulation:").unwrap();
+    let path = std::env::temp_dir().join(format!("planner-run-{}-{name}.yaml", std::process::id()));
+    std::fs::write(
+        &path,
+        format!("{}\nsimulation:\n{simulation}", &text[..cut]),
+    )
+    .unwrap();
+    path
+}
+
+#[test]
+fn the_example_mission_runs_end_to_end_and_reports() {
+    let out = out_dir("e2e");
+    let o = run(&root().join("missions/receipt-2x1-steel.yaml"), &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(&out);
+    let plan: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).unwrap()).unwrap();
+    // Every planned scan leg driven.
+    assert_eq!(s["completed"], true, "{}", s["stop"]);
+    assert_eq!(s["legs_done"], s["legs_total"]);
+    assert_eq!(s["scan_legs_done"], plan["totals"]["scan_legs"]);
+    // Never off the plate, never inside the clearance (true footprint, 20 mm minimum).
+    let t = &s["truth"];
+    assert_eq!(t["left_plate"], false);
+    assert!(
+        t["min_clearance_mm"].as_f64().unwrap() >= 20.0,
+        "min clearance {}",
+        t["min_clearance_mm"]
+    );
+    // Accuracy against truth (seeded): mean |cross-track error| within 3 mm, with margin.
+    assert!(
+        t["cross_track_error_mm"]["mean_abs"].as_f64().unwrap() <= 0.7 * 3.0,
+        "{}",
+        t["cross_track_error_mm"]
+    );
+    assert!(t["edge_estimate_error_mm"]["rmse"].as_f64().unwrap() <= 2.0);
+    // Gauges recorded at the planned points within 10 mm (true probe position).
+    let gauges = csv_rows(&out.join("gauges.csv"));
+    assert_eq!(gauges.len(), 15);
+    for g in &gauges {
+        let f = |i: usize| g[i].parse::<f64>().unwrap();
+        let (px, py, tx, ty) = (f(6), f(7), f(8), f(9));
+        assert!(
+            (px - tx).hypot(py - ty) <= 10.0,
+            "gauge {} taken {:.1} mm from its planned point",
+            g[0],
+            (px - tx).hypot(py - ty)
+        );
+        assert!((f(3) - 12.0).abs() < 0.3, "thickness {}", g[3]);
+    }
+    // The lamination under the middle line is found.
+    assert!(s["indications"].as_u64().unwrap() > 0);
+    let scans = csv_rows(&out.join("scans.csv"));
+    assert!(
+        scans.iter().any(|r| r[6] == "6.00"),
+        "an indication at 6 mm depth"
+    );
+    // Coverage achieved close to planned.
+    let (a, p) = (
+        s["coverage"]["achieved_percent"].as_f64().unwrap(),
+        s["coverage"]["planned_percent"].as_f64().unwrap(),
+    );
+    assert!(a > 0.95 * p && a < 1.05 * p, "achieved {a} vs planned {p}");
+    // The report files exist and parse.
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.starts_with("<!doctype html>") && html.contains("<svg") && html.contains("G15"));
+    let track = csv_rows(&out.join("track.csv"));
+    assert!(track.len() > 1000);
+    assert!(
+        track.iter().all(|r| r.len() == 21),
+        "every track row has 21 columns"
+    );
+    assert!(
+        std::fs::read_to_string(out.join("log.txt"))
+            .unwrap()
+            .contains("end: completed")
+    );
+}
+
+#[test]
+fn frames_going_blank_mid_leg_stop_the_crawler_and_keep_the_data() {
+    let m = variant("blank", "  seed: 1\n  blank_frames_after_s: 60\n");
+    let out = out_dir("blank");
+    let o = run(&m, &out);
+    assert_eq!(
+        o.status.code(),
+        Some(4),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let s = summary(&out);
+    assert_eq!(s["stop"]["kind"], "localization-lost", "{}", s["stop"]);
+    assert!(
+        s["stop"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("consecutive frames refused")
+    );
+    let t = s["stop"]["time_s"].as_f64().unwrap();
+    assert!((60.0..64.0).contains(&t), "stopped at {t} s");
+    assert_eq!(s["truth"]["left_plate"], false);
+    // What was recorded before the stop is all there.
+    let track = csv_rows(&out.join("track.csv"));
+    // 60 s at 10 Hz, less the ticks spent standing at gauges (not tracked).
+    assert!(track.len() >= 400, "{} track rows", track.len());
+    assert!(!csv_rows(&out.join("gauges.csv")).is_empty());
+    assert!(
+        std::fs::read_to_string(out.join("report.html"))
+            .unwrap()
+            .contains("localization-lost")
+    );
+}
+
+#[test]
+fn a_drive_that_stops_answering_is_a_safe_stop() {
+    let m = variant("silent", "  seed: 1\n  drive_silent_after_s: 45\n");
+    let out = out_dir("silent");
+    let o = run(&m, &out);
+    assert_eq!(o.status.code(), Some(4));
+    let s = summary(&out);
+    assert_eq!(s["stop"]["kind"], "drive-fault");
+    assert!(
+        s["stop"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("stopped answering")
+    );
+    let t = s["stop"]["time_s"].as_f64().unwrap();
+    assert!((45.0..47.0).contains(&t), "stopped at {t} s");
+}
+
+#[test]
+fn polished_aluminium_is_refused_rather_than_driven_blind() {
+    let m = variant("alu", "  seed: 1\n  profile: aluminium-218lux\n");
+    let out = out_dir("alu");
+    let o = run(&m, &out);
+    assert_eq!(o.status.code(), Some(4));
+    let s = summary(&out);
+    assert_eq!(s["stop"]["kind"], "localization-lost");
+    assert_eq!(s["legs_done"], 0);
+    assert_eq!(s["frames"]["refused"], s["frames"]["localized"]);
+    assert_eq!(s["truth"]["left_plate"], false);
+}
