@@ -11,6 +11,7 @@
 pub mod camera_file;
 pub mod coverage;
 pub mod depth_png;
+pub mod eval;
 pub mod exec;
 pub mod legs;
 pub mod mission;

@@ -1,6 +1,7 @@
 //! Command-line parsing and dispatch; one module per subcommand. Errors are reported for
 //! people here, with anyhow; the library returns typed errors.
 
+mod eval;
 mod localize;
 mod plan;
 mod render;
@@ -34,6 +35,8 @@ enum Command {
     Schema(schema::Args),
     /// Localize the crawler against the plate edges in depth frames (16-bit PNGs).
     Localize(localize::Args),
+    /// Reproduce the paper's static and dynamic tests on the simulator.
+    Eval(eval::Args),
     /// Write synthetic depth frames of the paper's static protocol, a camera file and the truth.
     Render(render::Args),
 }
@@ -48,6 +51,7 @@ pub fn main() -> ExitCode {
         Command::Schema(a) => schema::run(a),
         Command::Localize(a) => localize::run(a),
         Command::Render(a) => render::run(a),
+        Command::Eval(a) => eval::run(a),
     };
     match result {
         Ok(code) => code,

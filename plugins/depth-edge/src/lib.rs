@@ -454,3 +454,33 @@ impl Localizer for DepthEdge {
         Ok(self.localize_levelled(&lv, frame, ctx))
     }
 }
+
+/// RMS height of the plate's points about the levelled plate plane in a patch ahead of the
+/// crawler (x 0.3–0.5 m, |y| ≤ 0.1 m), m: the "Z-noise" of the paper's Table 4. `None` when the
+/// frame does not level.
+pub fn plate_z_noise(
+    frame: &DepthFrame<'_>,
+    ctx: &LocalizationContext<'_>,
+    cfg: &Config,
+) -> Option<f64> {
+    let lv = level::level(frame, ctx.mount, ctx.plate_thickness, cfg, &mut Vec::new()).ok()?;
+    let (w, h) = (lv.k.width as usize, lv.k.height as usize);
+    let (mut ss, mut n) = (0.0, 0usize);
+    for v in (0..h).step_by(2) {
+        for u in (0..w).step_by(2) {
+            let raw = frame.data[v * w + u];
+            if raw == 0 {
+                continue;
+            }
+            let p = lv.point(u as f64, v as f64, raw as f64 * lv.k.depth_scale);
+            if (0.3..=0.5).contains(&p.x) && p.y.abs() <= 0.1 {
+                let dz = p.z - lv.plate_z;
+                if dz.abs() < 0.5 * lv.thickness {
+                    ss += dz * dz;
+                    n += 1;
+                }
+            }
+        }
+    }
+    (n > 0).then(|| (ss / n as f64).sqrt())
+}
