@@ -194,3 +194,38 @@ fn polished_aluminium_is_refused_rather_than_driven_blind() {
     assert_eq!(s["frames"]["refused"], s["frames"]["localized"]);
     assert_eq!(s["truth"]["left_plate"], false);
 }
+
+#[test]
+fn the_e_stop_path_halts_the_run() {
+    use planner::exec::{self, RunOptions, backends, clock::SimClock, records::Recorder};
+    use std::sync::atomic::Ordering;
+    let m = planner::load(&root().join("missions/receipt-2x1-steel.yaml")).unwrap();
+    let plan = planner::plan(&m);
+    let out = out_dir("estop");
+    let mut rec = Recorder::create(&out).unwrap();
+    let mut b = backends::build(&m).unwrap();
+    let opts = RunOptions::default();
+    let flag = opts.estop.clone();
+    // Press the e-stop once the crawler has driven 100 mm.
+    let mut progress = |p: &exec::Progress| {
+        if p.driven > 0.1 {
+            flag.store(true, Ordering::Relaxed);
+        }
+    };
+    let r = exec::run(
+        &plan,
+        &mut b,
+        &mut rec,
+        &mut SimClock::default(),
+        &opts,
+        &mut progress,
+    );
+    assert_eq!(r.stop.kind, "e-stop");
+    assert_eq!(r.legs_done, 0);
+    assert!(r.path.len() > 10, "the track up to the stop is kept");
+    assert!(
+        std::fs::read_to_string(out.join("log.txt"))
+            .unwrap()
+            .contains("STOP (e-stop)")
+    );
+}
