@@ -195,6 +195,15 @@ impl Plan {
     pub fn feasible(&self) -> bool {
         self.problems.is_empty()
     }
+
+    /// The problems in one line, for messages.
+    pub fn problem_summary(&self) -> String {
+        self.problems
+            .iter()
+            .map(|p| p.message())
+            .collect::<Vec<_>>()
+            .join("; ")
+    }
 }
 
 /// Time to pivot a quarter turn and settle, s.

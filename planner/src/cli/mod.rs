@@ -79,3 +79,9 @@ pub fn out(line: &str) -> std::io::Result<()> {
     o.write_all(line.as_bytes())?;
     o.write_all(b"\n")
 }
+
+/// Writes a file of the run or plan, naming it when that fails.
+pub fn write_file(path: &std::path::Path, text: &str) -> anyhow::Result<()> {
+    use anyhow::Context;
+    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
+}

@@ -1,7 +1,7 @@
 //! `planner plan FILE [--json PATH] [--svg PATH]`: the plan as a table, JSON and a plate map.
 
 use super::EXIT_INFEASIBLE;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use planner::output::{json, svg, table};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -25,10 +25,6 @@ pub struct Args {
     quiet: bool,
 }
 
-fn write(path: &Path, text: &str) -> Result<()> {
-    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
-}
-
 pub fn run(a: Args) -> Result<ExitCode> {
     let m = planner::load(&a.mission)?;
     let plan = planner::plan(&m);
@@ -41,11 +37,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
         if json_to_stdout {
             std::io::stdout().write_all(text.as_bytes())?;
         } else {
-            write(path, &text)?;
+            super::write_file(path, &text)?;
         }
     }
     if let Some(path) = &a.svg {
-        write(path, &svg::render(&plan))?;
+        super::write_file(path, &svg::render(&plan))?;
     }
     if plan.feasible() || a.allow_infeasible {
         Ok(ExitCode::SUCCESS)
@@ -53,11 +49,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         eprintln!(
             "{}: the plan is not feasible ({}); fix the mission or pass --allow-infeasible",
             a.mission.display(),
-            plan.problems
-                .iter()
-                .map(|p| p.message())
-                .collect::<Vec<_>>()
-                .join("; ")
+            plan.problem_summary()
         );
         Ok(ExitCode::from(EXIT_INFEASIBLE))
     }

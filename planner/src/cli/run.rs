@@ -6,7 +6,7 @@ use super::EXIT_INFEASIBLE;
 use anyhow::{Context, Result};
 use planner::exec::{self, RunOptions, backends, clock::SimClock, records::Recorder};
 use planner::output::{json, report, svg};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Exit code of a run that stopped before completing the mission.
@@ -51,10 +51,6 @@ pub fn utc_now() -> (String, String) {
     )
 }
 
-fn write(path: &Path, text: &str) -> Result<()> {
-    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
-}
-
 pub fn run(a: Args) -> Result<ExitCode> {
     let m = planner::load(&a.mission)?;
     let plan = planner::plan(&m);
@@ -62,11 +58,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         eprintln!(
             "{}: the plan is not feasible ({}); nothing was driven. See `planner plan`.",
             a.mission.display(),
-            plan.problems
-                .iter()
-                .map(|p| p.message())
-                .collect::<Vec<_>>()
-                .join("; ")
+            plan.problem_summary()
         );
         return Ok(ExitCode::from(EXIT_INFEASIBLE));
     }
@@ -78,13 +70,13 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let mut rec = Recorder::create(&dir)
         .with_context(|| format!("cannot create the run folder {}", dir.display()))?;
     if let Ok(text) = std::fs::read_to_string(&a.mission) {
-        write(&dir.join("mission.yaml"), &text)?;
+        super::write_file(&dir.join("mission.yaml"), &text)?;
     }
-    write(
+    super::write_file(
         &dir.join("plan.json"),
         &(serde_json::to_string_pretty(&json::to_json(&plan))? + "\n"),
     )?;
-    write(&dir.join("plan.svg"), &svg::render(&plan))?;
+    super::write_file(&dir.join("plan.svg"), &svg::render(&plan))?;
     let mut b = backends::build(&m)?;
     let bar = if a.quiet {
         indicatif::ProgressBar::hidden()
@@ -117,11 +109,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
     );
     bar.finish_and_clear();
     let summary = report::summary(&plan, &result, &iso);
-    write(
+    super::write_file(
         &dir.join("summary.json"),
         &(serde_json::to_string_pretty(&summary)? + "\n"),
     )?;
-    write(
+    super::write_file(
         &dir.join("report.html"),
         &report::html(&plan, &result, &summary),
     )?;
