@@ -18,6 +18,7 @@ pub mod mission;
 pub mod output;
 pub mod pattern;
 pub mod plan;
+pub mod plugin_host;
 pub mod sequence;
 pub mod transit;
 pub mod view;

@@ -3,6 +3,7 @@
 
 use crate::mission::file::DefectKindFile;
 use crate::mission::model::Mission;
+use crate::plugin_host::{HostError, LibDrive, LibLocalizer, LibProbe, Library, locate};
 use planner_depth_edge::DepthEdge;
 use planner_sdk::math::Point2;
 use planner_sdk::{Drive, FrameSource, Localizer, Probe};
@@ -16,15 +17,13 @@ use thiserror::Error;
 /// Why the back ends could not be set up.
 #[derive(Debug, Error)]
 pub enum BackendError {
-    /// No built-in plugin of that name for the slot.
-    #[error("{slot}: unknown plugin {name:?} (built-in: {known})")]
-    Unknown {
+    /// A plugin library could not be used.
+    #[error("{slot}: {source}")]
+    Library {
         /// The mission slot.
         slot: &'static str,
-        /// The name given.
-        name: String,
-        /// What is available.
-        known: &'static str,
+        /// What went wrong.
+        source: crate::plugin_host::HostError,
     },
     /// The plugin rejected its configuration.
     #[error("{slot}: plugin {name} rejected its configuration: {message}")]
@@ -100,6 +99,26 @@ pub fn world(m: &Mission) -> World {
     })
 }
 
+/// Loads the plugin library a slot names and creates its instance from the slot's config.
+fn library<T>(
+    m: &Mission,
+    slot: &'static str,
+    name: &str,
+    builtins: &str,
+    config: &serde_json::Value,
+    create: fn(&std::sync::Arc<Library>, &str) -> Result<T, HostError>,
+) -> Result<T, BackendError> {
+    let wrap = |source| BackendError::Library { slot, source };
+    let path = locate(name, m.dir.as_deref(), builtins).map_err(wrap)?;
+    let lib = Library::open(&path).map_err(wrap)?;
+    let text = if config.is_null() {
+        String::new()
+    } else {
+        config.to_string()
+    };
+    create(&lib, &text).map_err(wrap)
+}
+
 /// Sets up the mission's back ends.
 pub fn build(m: &Mission) -> Result<Backends, BackendError> {
     let shared = Rc::new(RefCell::new(world(m)));
@@ -119,34 +138,37 @@ pub fn build(m: &Mission) -> Result<Backends, BackendError> {
                 })?,
             )
         }
-        other => {
-            return Err(BackendError::Unknown {
-                slot: "localization",
-                name: other.into(),
-                known: "depth-edge",
-            });
-        }
+        other => Box::new(library(
+            m,
+            "localization",
+            other,
+            "depth-edge",
+            &loc.config,
+            LibLocalizer::new,
+        )?),
     };
     let source: Box<dyn FrameSource> = Box::new(SimCamera::new(shared.clone()));
     let drive: Box<dyn Drive> = match m.drive.plugin.as_str() {
         "sim" => Box::new(SimDrive::new(shared.clone())),
-        other => {
-            return Err(BackendError::Unknown {
-                slot: "drive",
-                name: other.into(),
-                known: "sim",
-            });
-        }
+        other => Box::new(library(
+            m,
+            "drive",
+            other,
+            "sim",
+            &m.drive.config,
+            LibDrive::new,
+        )?),
     };
     let probe: Box<dyn Probe> = match m.probe.plugin.plugin.as_str() {
         "sim-ut" => Box::new(SimProbe::new(shared.clone())),
-        other => {
-            return Err(BackendError::Unknown {
-                slot: "probe",
-                name: other.into(),
-                known: "sim-ut",
-            });
-        }
+        other => Box::new(library(
+            m,
+            "probe",
+            other,
+            "sim-ut",
+            &m.probe.plugin.config,
+            LibProbe::new,
+        )?),
     };
     Ok(Backends {
         source,

@@ -46,6 +46,13 @@ pub fn load_str(text: &str, path: &Path) -> Result<Mission, MissionError> {
     match resolve::resolve(&raw, stem, &mut checker) {
         Some(mut mission) => {
             resolve::place_start(&mut mission);
+            mission.dir = path.parent().map(|d| {
+                if d.as_os_str().is_empty() {
+                    std::path::PathBuf::from(".")
+                } else {
+                    d.to_path_buf()
+                }
+            });
             Ok(mission)
         }
         None => Err(MissionError::Invalid(diagnostics(checker.finish()))),

@@ -13,6 +13,9 @@ use serde::Serialize;
 pub struct Mission {
     /// The mission's name.
     pub name: String,
+    /// The folder of the mission file (plugin paths are relative to it).
+    #[serde(skip)]
+    pub dir: Option<std::path::PathBuf>,
     /// Free text.
     pub description: Option<String>,
     /// The plate.

@@ -25,6 +25,7 @@ pub fn resolve(raw: &MissionFile, stem: &str, c: &mut Checker<'_>) -> Option<Mis
     }
     let mission = Mission {
         name: raw.name.clone().unwrap_or_else(|| stem.to_string()),
+        dir: None,
         description: raw.description.clone(),
         plate,
         pattern,

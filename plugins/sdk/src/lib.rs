@@ -10,6 +10,7 @@
 //! millimetres and degrees with the unit in the field name, as files and people expect.
 #![deny(missing_docs)]
 
+pub mod abi;
 pub mod camera;
 pub mod drive;
 pub mod error;

@@ -1,0 +1,503 @@
+//! Loading plugins from shared libraries (libloading): find the library, check its ABI version
+//! before anything else, check its kind, create an instance from the mission's `config:` map,
+//! and wrap it in the same traits as the built-ins. Every call goes through the plugin's
+//! panic-catching trampolines; a library stays loaded while anything made by it lives.
+
+use planner_sdk::abi::{
+    self, ABI_VERSION, AbiFrame, AbiLocalization, AbiStatus, AbiVersion, DriveVTable,
+    LocalizerVTable, PluginDescriptor, PluginKind, ProbeVTable,
+};
+use planner_sdk::{
+    DepthFrame, Drive, EncoderCounts, EstimateQuality, GaugeReading, Indication, Localization,
+    LocalizationContext, Localizer, PluginError, Probe, Refusal, ScanSample, WheelSpeeds,
+};
+use std::ffi::{CStr, CString, c_char, c_void};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use thiserror::Error;
+
+/// Why a plugin library could not be used.
+#[derive(Debug, Error)]
+pub enum HostError {
+    /// No such file.
+    #[error("plugin {}: file not found", path.display())]
+    NotFound {
+        /// The path looked for.
+        path: PathBuf,
+    },
+    /// Not found by name on the search path.
+    #[error(
+        "plugin {name:?} is neither built in ({builtins}) nor found as lib{name}.so or {name}.so in {searched}"
+    )]
+    NotOnPath {
+        /// The name.
+        name: String,
+        /// Built-in names for the slot.
+        builtins: String,
+        /// Where it was looked for.
+        searched: String,
+    },
+    /// The file is not a loadable library.
+    #[error("plugin {}: cannot load the library: {reason}", path.display())]
+    Load {
+        /// The file.
+        path: PathBuf,
+        /// The loader's message.
+        reason: String,
+    },
+    /// A library without the entry symbol.
+    #[error("plugin {}: not a planner plugin (no `planner_plugin_descriptor` symbol)", path.display())]
+    NotAPlugin {
+        /// The file.
+        path: PathBuf,
+    },
+    /// Built against an ABI this host cannot load.
+    #[error("plugin {}: built for plugin ABI {plugin}, this planner speaks {host} (same major version, minor no newer, needed)", path.display())]
+    IncompatibleAbi {
+        /// The file.
+        path: PathBuf,
+        /// The plugin's ABI.
+        plugin: AbiVersion,
+        /// The host's ABI.
+        host: AbiVersion,
+    },
+    /// A plugin of another kind than the slot wants.
+    #[error("plugin {name} ({}) is a {found} plugin, not a {wanted} plugin", path.display())]
+    WrongKind {
+        /// Plugin name.
+        name: String,
+        /// The file.
+        path: PathBuf,
+        /// What it is.
+        found: String,
+        /// What the slot needs.
+        wanted: &'static str,
+    },
+    /// The plugin rejected its configuration.
+    #[error("plugin {name}: configuration rejected: {message}")]
+    ConfigRejected {
+        /// Plugin name.
+        name: String,
+        /// Its message.
+        message: String,
+    },
+    /// The plugin failed to start.
+    #[error("plugin {name}: could not start: {message}")]
+    InitFailed {
+        /// Plugin name.
+        name: String,
+        /// Its message.
+        message: String,
+    },
+    /// The plugin panicked while starting.
+    #[error("plugin {name}: panicked while starting: {message}")]
+    Panicked {
+        /// Plugin name.
+        name: String,
+        /// The panic message.
+        message: String,
+    },
+}
+
+/// A loaded plugin library and what it says of itself.
+pub struct Library {
+    _lib: libloading::Library,
+    descriptor: *const PluginDescriptor,
+    /// The file.
+    pub path: PathBuf,
+    /// Plugin name.
+    pub name: String,
+    /// Plugin version.
+    pub version: String,
+    /// The ABI it was built for.
+    pub abi: AbiVersion,
+    /// Its kind, if the code is known.
+    pub kind: Option<PluginKind>,
+    /// JSON Schema of its configuration.
+    pub config_schema: String,
+    /// Its documentation.
+    pub docs: String,
+}
+
+// SAFETY: the descriptor points at the library's immutable statics, alive while `_lib` is.
+unsafe impl Send for Library {}
+unsafe impl Sync for Library {}
+
+fn text(p: *const c_char) -> String {
+    if p.is_null() {
+        String::new()
+    } else {
+        // SAFETY: descriptors hold NUL-terminated static strings.
+        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+    }
+}
+
+impl Library {
+    /// Loads the library at `path` and reads its descriptor, checking the ABI version first.
+    pub fn open(path: &Path) -> Result<Arc<Library>, HostError> {
+        if !path.is_file() {
+            return Err(HostError::NotFound {
+                path: path.to_path_buf(),
+            });
+        }
+        // SAFETY: loading runs the library's initialisers; plugins are trusted code the user
+        // named in the mission.
+        let lib = unsafe { libloading::Library::new(path) }.map_err(|e| HostError::Load {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        })?;
+        // SAFETY: the symbol's type is fixed by the ABI.
+        let entry: libloading::Symbol<unsafe extern "C" fn() -> *const PluginDescriptor> =
+            unsafe { lib.get(abi::ENTRY_SYMBOL) }.map_err(|_| HostError::NotAPlugin {
+                path: path.to_path_buf(),
+            })?;
+        // SAFETY: calling the entry point has no preconditions.
+        let descriptor = unsafe { entry() };
+        if descriptor.is_null() {
+            return Err(HostError::NotAPlugin {
+                path: path.to_path_buf(),
+            });
+        }
+        // The version first, alone: nothing else of the descriptor is read unless it fits.
+        // SAFETY: every ABI version starts the descriptor with an AbiVersion.
+        let version = unsafe { std::ptr::read(descriptor as *const AbiVersion) };
+        if !ABI_VERSION.accepts(&version) {
+            return Err(HostError::IncompatibleAbi {
+                path: path.to_path_buf(),
+                plugin: version,
+                host: ABI_VERSION,
+            });
+        }
+        // SAFETY: the ABI matches, so the layout does.
+        let d = unsafe { &*descriptor };
+        Ok(Arc::new(Library {
+            path: path.to_path_buf(),
+            name: text(d.name),
+            version: text(d.version),
+            abi: version,
+            kind: PluginKind::from_code(d.kind),
+            config_schema: text(d.config_schema),
+            docs: text(d.docs),
+            descriptor,
+            _lib: lib,
+        }))
+    }
+
+    fn descriptor(&self) -> &PluginDescriptor {
+        // SAFETY: checked in `open`; alive while self is.
+        unsafe { &*self.descriptor }
+    }
+
+    /// Takes an owned string from the plugin.
+    fn take(&self, s: *mut c_char) -> String {
+        if s.is_null() {
+            return String::new();
+        }
+        // SAFETY: the plugin made it with its own allocator; it frees it.
+        let t = unsafe { CStr::from_ptr(s) }.to_string_lossy().into_owned();
+        unsafe { (self.descriptor().free_string)(s) };
+        t
+    }
+
+    fn create(
+        self: &Arc<Self>,
+        wanted: PluginKind,
+        config: &str,
+    ) -> Result<*mut c_void, HostError> {
+        if self.kind != Some(wanted) {
+            return Err(HostError::WrongKind {
+                name: self.name.clone(),
+                path: self.path.clone(),
+                found: self.kind.map_or_else(
+                    || format!("unknown ({})", self.descriptor().kind),
+                    |k| k.name().to_string(),
+                ),
+                wanted: wanted.name(),
+            });
+        }
+        let c = CString::new(config.replace('\0', " ")).unwrap_or_default();
+        let mut out: *mut c_void = std::ptr::null_mut();
+        let mut err: *mut c_char = std::ptr::null_mut();
+        // SAFETY: the ABI's create contract.
+        let status = unsafe { (self.descriptor().create)(c.as_ptr(), &mut out, &mut err) };
+        let message = self.take(err);
+        let name = self.name.clone();
+        match status {
+            AbiStatus::Ok if !out.is_null() => Ok(out),
+            AbiStatus::ConfigRejected => Err(HostError::ConfigRejected { name, message }),
+            AbiStatus::Panic => Err(HostError::Panicked { name, message }),
+            _ => Err(HostError::InitFailed { name, message }),
+        }
+    }
+
+    fn status(&self, status: AbiStatus, err: *mut c_char) -> Result<(), PluginError> {
+        let message = self.take(err);
+        match status {
+            AbiStatus::Ok => Ok(()),
+            AbiStatus::Panic => Err(PluginError::Runtime(format!(
+                "{} panicked: {message}",
+                self.name
+            ))),
+            AbiStatus::ConfigRejected => {
+                Err(PluginError::Config(format!("{}: {message}", self.name)))
+            }
+            AbiStatus::Error => Err(PluginError::Runtime(format!("{}: {message}", self.name))),
+        }
+    }
+}
+
+/// An instance living in a plugin library.
+struct Instance {
+    this: *mut c_void,
+    lib: Arc<Library>,
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        // The instance goes before the library can: `lib` is dropped after this runs.
+        // SAFETY: `this` came from the library's create.
+        unsafe { (self.lib.descriptor().destroy)(self.this) };
+    }
+}
+
+/// A localizer from a plugin library.
+pub struct LibLocalizer {
+    i: Instance,
+}
+
+impl LibLocalizer {
+    /// Creates the library's localizer from `config` (JSON text).
+    pub fn new(lib: &Arc<Library>, config: &str) -> Result<Self, HostError> {
+        let this = lib.create(PluginKind::Localizer, config)?;
+        Ok(LibLocalizer {
+            i: Instance {
+                this,
+                lib: lib.clone(),
+            },
+        })
+    }
+}
+
+impl Localizer for LibLocalizer {
+    fn name(&self) -> &str {
+        &self.i.lib.name
+    }
+
+    fn localize(
+        &mut self,
+        frame: &DepthFrame<'_>,
+        ctx: &LocalizationContext<'_>,
+    ) -> Result<Localization, PluginError> {
+        let lib = &self.i.lib;
+        // SAFETY: the descriptor's vtable is a LocalizerVTable for a localizer plugin.
+        let vt = unsafe { &*(lib.descriptor().vtable as *const LocalizerVTable) };
+        let f = AbiFrame {
+            data: frame.data.as_ptr(),
+            len: frame.data.len(),
+            intrinsics: abi::intrinsics_to_abi(frame.intrinsics),
+            time_s: frame.time_s,
+        };
+        let c = abi::context_to_abi(ctx);
+        let mut out = AbiLocalization {
+            refused: 0,
+            estimate: Default::default(),
+            reason: std::ptr::null_mut(),
+        };
+        let mut err = std::ptr::null_mut();
+        // SAFETY: the ABI's localize contract; the frame outlives the call.
+        let status = unsafe { (vt.localize)(self.i.this, &f, &c, &mut out, &mut err) };
+        lib.status(status, err)?;
+        if out.refused != 0 {
+            let e = &out.estimate;
+            let quality =
+                (e.edge_points > 0 || e.plane_residual > 0.0).then_some(EstimateQuality {
+                    edge_points: e.edge_points,
+                    line_residual: e.line_residual,
+                    plane_residual: e.plane_residual,
+                    missing_fraction: e.missing_fraction,
+                });
+            Ok(Localization::Refused(Refusal {
+                reason: lib.take(out.reason),
+                quality,
+            }))
+        } else {
+            Ok(Localization::Estimate(abi::estimate_from_abi(
+                &out.estimate,
+            )))
+        }
+    }
+}
+
+/// A drive from a plugin library.
+pub struct LibDrive {
+    i: Instance,
+}
+
+impl LibDrive {
+    /// Creates the library's drive from `config` (JSON text).
+    pub fn new(lib: &Arc<Library>, config: &str) -> Result<Self, HostError> {
+        let this = lib.create(PluginKind::Drive, config)?;
+        Ok(LibDrive {
+            i: Instance {
+                this,
+                lib: lib.clone(),
+            },
+        })
+    }
+
+    fn vt(&self) -> &DriveVTable {
+        // SAFETY: a drive plugin's vtable is a DriveVTable.
+        unsafe { &*(self.i.lib.descriptor().vtable as *const DriveVTable) }
+    }
+
+    fn call(
+        &mut self,
+        f: impl FnOnce(&DriveVTable, *mut c_void, *mut *mut c_char) -> AbiStatus,
+    ) -> Result<(), PluginError> {
+        let mut err = std::ptr::null_mut();
+        let status = f(self.vt(), self.i.this, &mut err);
+        self.i.lib.status(status, err)
+    }
+}
+
+impl Drive for LibDrive {
+    fn name(&self) -> &str {
+        &self.i.lib.name
+    }
+    fn enable(&mut self) -> Result<(), PluginError> {
+        // SAFETY: the ABI's drive contract.
+        self.call(|vt, this, err| unsafe { (vt.enable)(this, err) })
+    }
+    fn command(&mut self, speeds: WheelSpeeds, dt: f64) -> Result<(), PluginError> {
+        // SAFETY: the ABI's drive contract.
+        self.call(|vt, this, err| unsafe { (vt.command)(this, speeds.left, speeds.right, dt, err) })
+    }
+    fn encoders(&mut self) -> Result<EncoderCounts, PluginError> {
+        let (mut l, mut r) = (0i64, 0i64);
+        // SAFETY: the ABI's drive contract.
+        self.call(|vt, this, err| unsafe { (vt.encoders)(this, &mut l, &mut r, err) })?;
+        Ok(EncoderCounts { left: l, right: r })
+    }
+    fn stop(&mut self) -> Result<(), PluginError> {
+        // SAFETY: the ABI's drive contract.
+        self.call(|vt, this, err| unsafe { (vt.stop)(this, err) })
+    }
+    fn estop(&mut self) -> Result<(), PluginError> {
+        // SAFETY: the ABI's drive contract.
+        self.call(|vt, this, err| unsafe { (vt.estop)(this, err) })
+    }
+}
+
+/// A probe from a plugin library.
+pub struct LibProbe {
+    i: Instance,
+}
+
+impl LibProbe {
+    /// Creates the library's probe from `config` (JSON text).
+    pub fn new(lib: &Arc<Library>, config: &str) -> Result<Self, HostError> {
+        let this = lib.create(PluginKind::Probe, config)?;
+        Ok(LibProbe {
+            i: Instance {
+                this,
+                lib: lib.clone(),
+            },
+        })
+    }
+
+    fn vt(&self) -> &ProbeVTable {
+        // SAFETY: a probe plugin's vtable is a ProbeVTable.
+        unsafe { &*(self.i.lib.descriptor().vtable as *const ProbeVTable) }
+    }
+}
+
+impl Probe for LibProbe {
+    fn name(&self) -> &str {
+        &self.i.lib.name
+    }
+    fn start_scan(&mut self) -> Result<(), PluginError> {
+        let mut err = std::ptr::null_mut();
+        // SAFETY: the ABI's probe contract.
+        let s = unsafe { (self.vt().start_scan)(self.i.this, &mut err) };
+        self.i.lib.status(s, err)
+    }
+    fn stop_scan(&mut self) -> Result<(), PluginError> {
+        let mut err = std::ptr::null_mut();
+        // SAFETY: the ABI's probe contract.
+        let s = unsafe { (self.vt().stop_scan)(self.i.this, &mut err) };
+        self.i.lib.status(s, err)
+    }
+    fn sample(&mut self) -> Result<ScanSample, PluginError> {
+        let mut out = abi::AbiScanSample::default();
+        let mut err = std::ptr::null_mut();
+        // SAFETY: the ABI's probe contract.
+        let s = unsafe { (self.vt().sample)(self.i.this, &mut out, &mut err) };
+        self.i.lib.status(s, err)?;
+        Ok(ScanSample {
+            back_wall: out.back_wall,
+            indication: (out.has_indication != 0).then_some(Indication {
+                depth: out.depth,
+                amplitude: out.amplitude,
+            }),
+        })
+    }
+    fn gauge(&mut self) -> Result<GaugeReading, PluginError> {
+        let mut t = 0.0;
+        let mut err = std::ptr::null_mut();
+        // SAFETY: the ABI's probe contract.
+        let s = unsafe { (self.vt().gauge)(self.i.this, &mut t, &mut err) };
+        self.i.lib.status(s, err)?;
+        Ok(GaugeReading { thickness: t })
+    }
+}
+
+/// Where a plugin named in a mission is: a path (relative to the mission's folder) when it
+/// looks like one, else `lib<name>.so` or `<name>.so` on `PLANNER_PLUGIN_PATH`, then in a
+/// `plugins` folder beside the mission.
+pub fn locate(
+    name: &str,
+    mission_dir: Option<&Path>,
+    builtins: &str,
+) -> Result<PathBuf, HostError> {
+    let looks_like_path = name.contains('/')
+        || name.ends_with(".so")
+        || name.ends_with(".dylib")
+        || name.ends_with(".dll");
+    if looks_like_path {
+        let p = Path::new(name);
+        return Ok(match mission_dir {
+            Some(d) if p.is_relative() => d.join(p),
+            _ => p.to_path_buf(),
+        });
+    }
+    let mut dirs: Vec<PathBuf> = std::env::var_os("PLANNER_PLUGIN_PATH")
+        .map(|v| std::env::split_paths(&v).collect())
+        .unwrap_or_default();
+    if let Some(d) = mission_dir {
+        dirs.push(d.join("plugins"));
+    }
+    let file_names = [
+        format!("lib{}.so", name.replace('-', "_")),
+        format!("{name}.so"),
+    ];
+    for d in &dirs {
+        for f in &file_names {
+            let p = d.join(f);
+            if p.is_file() {
+                return Ok(p);
+            }
+        }
+    }
+    Err(HostError::NotOnPath {
+        name: name.into(),
+        builtins: builtins.into(),
+        searched: if dirs.is_empty() {
+            "no folder (PLANNER_PLUGIN_PATH is unset)".into()
+        } else {
+            dirs.iter()
+                .map(|d| d.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        },
+    })
+}

@@ -1,0 +1,272 @@
+//! Plugins as shared libraries: the built-in depth-edge localizer gives the same results linked
+//! in and loaded as a `.so`; the example plugin drives a whole simulated run from its library;
+//! and every way a plugin can break gets its own clear error (the `faulty` fixture).
+//!
+//! The libraries are workspace members, so `cargo test --workspace` builds them beside the test
+//! binaries (`target/<profile>/lib*.so`).
+
+use planner::plugin_host::{HostError, LibLocalizer, Library};
+use planner_depth_edge::DepthEdge;
+use planner_scene::{Renderer, paper_plate, placements, profile, reference_mount};
+use planner_sdk::{DepthFrame, EdgeSide, Intrinsics, Localization, LocalizationContext, Localizer};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// `target/<profile>`, where cargo puts the workspace's libraries.
+fn lib_dir() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    exe.parent().unwrap().parent().unwrap().to_path_buf()
+}
+
+fn lib(name: &str) -> PathBuf {
+    let p = lib_dir().join(format!("lib{name}.so"));
+    assert!(
+        p.is_file(),
+        "{} not built (cargo test --workspace builds it)",
+        p.display()
+    );
+    p
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+#[test]
+fn depth_edge_linked_in_and_loaded_as_a_library_agree_exactly() {
+    let scene = paper_plate();
+    let mount = reference_mount();
+    let k = Intrinsics::D435_848X480;
+    let library = Library::open(&lib("depth_edge")).unwrap();
+    assert_eq!(library.name, "depth-edge");
+    let mut loaded = LibLocalizer::new(&library, r#"{"mode": "robust"}"#).unwrap();
+    let mut linked = DepthEdge::from_config_json(r#"{"mode": "robust"}"#).unwrap();
+    let mut r = Renderer::new(3);
+    let mut data = Vec::new();
+    let mut previous = None;
+    for (i, p) in placements(&scene, &mount, k, EdgeSide::Right, 7, 8)
+        .iter()
+        .enumerate()
+    {
+        let profile = if i == 7 {
+            profile::by_name("aluminium-218lux")
+        } else {
+            profile::by_name("steel-240lux")
+        };
+        r.render(&scene, &p.shot, &profile.unwrap(), &mut data);
+        let frame = DepthFrame {
+            data: &data,
+            intrinsics: &k,
+            time_s: i as f64,
+        };
+        let ctx = LocalizationContext {
+            mount: &mount,
+            plate_thickness: scene.thickness,
+            edge_side: EdgeSide::Right,
+            raster_start: None,
+            previous: previous.as_ref(),
+        };
+        let a = linked.localize(&frame, &ctx).unwrap();
+        let b = loaded.localize(&frame, &ctx).unwrap();
+        assert_eq!(a, b, "frame {i}");
+        if let Localization::Estimate(e) = a {
+            previous = Some(e);
+        }
+    }
+}
+
+fn example_mission(localization: &str, name: &str) -> PathBuf {
+    let text = std::fs::read_to_string(root().join("missions/receipt-2x1-steel.yaml")).unwrap();
+    let start = text.find("localization:").unwrap();
+    let end = text[start..].find("\ndrive:").unwrap() + start;
+    let path =
+        std::env::temp_dir().join(format!("planner-plugin-{}-{name}.yaml", std::process::id()));
+    std::fs::write(
+        &path,
+        format!(
+            "{}localization:\n{localization}\n{}",
+            &text[..start],
+            &text[end..]
+        ),
+    )
+    .unwrap();
+    path
+}
+
+fn run(mission: &Path, name: &str) -> (std::process::Output, Value) {
+    let out =
+        std::env::temp_dir().join(format!("planner-plugin-run-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let o = Command::new(env!("CARGO_BIN_EXE_planner"))
+        .args([
+            "run",
+            mission.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ])
+        .env("PLANNER_PLUGIN_PATH", lib_dir())
+        .output()
+        .unwrap();
+    let summary = std::fs::read_to_string(out.join("summary.json"))
+        .map(|t| serde_json::from_str(&t).unwrap())
+        .unwrap_or(Value::Null);
+    (o, summary)
+}
+
+#[test]
+fn the_example_plugin_drives_a_full_simulated_run_from_its_library() {
+    // Found by name on PLANNER_PLUGIN_PATH.
+    let m = example_mission("  plugin: median-edge\n  config: {window: 3}", "median");
+    let (o, s) = run(&m, "median");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(s["completed"], true);
+    assert_eq!(s["legs_done"], s["legs_total"]);
+    assert!(
+        s["truth"]["cross_track_error_mm"]["mean_abs"]
+            .as_f64()
+            .unwrap()
+            < 3.0
+    );
+    // Its configuration errors come back with its name.
+    let m = example_mission("  plugin: median-edge\n  config: {window: 4}", "median-bad");
+    let (o, _) = run(&m, "median-bad");
+    assert_eq!(o.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("median-edge")
+            && e.contains("configuration rejected")
+            && e.contains("window = 4"),
+        "{e}"
+    );
+}
+
+/// A system library that is not a plugin.
+fn not_a_plugin() -> PathBuf {
+    [
+        "/lib/x86_64-linux-gnu/libm.so.6",
+        "/usr/lib/x86_64-linux-gnu/libm.so.6",
+        "/lib64/libm.so.6",
+        "/usr/lib/libm.so.6",
+    ]
+    .iter()
+    .map(PathBuf::from)
+    .find(|p| p.is_file())
+    .expect("a libm to load")
+}
+
+#[test]
+fn every_broken_plugin_gets_its_own_error() {
+    let err = |r: Result<std::sync::Arc<Library>, HostError>| r.err().expect("refused").to_string();
+    // Missing file.
+    let e = err(Library::open(Path::new("/no/such/plugin.so")));
+    assert!(
+        e.contains("file not found") && e.contains("/no/such/plugin.so"),
+        "{e}"
+    );
+    // Not a plugin: a library without the entry symbol.
+    let e = err(Library::open(&not_a_plugin()));
+    assert!(
+        e.contains("not a planner plugin") && e.contains("planner_plugin_descriptor"),
+        "{e}"
+    );
+    // The fixture changes what its descriptor claims; the host must refuse on the version alone.
+    let path = lib("faulty_plugin");
+    // SAFETY: the fixture's exports have exactly these types.
+    let fixture = unsafe { libloading::Library::new(&path) }.unwrap();
+    let set: libloading::Symbol<unsafe extern "C" fn(u32, u32, u32)> =
+        unsafe { fixture.get(b"faulty_set_descriptor\0") }.unwrap();
+    for (major, minor, plugin) in [(2, 0, "2.0.0"), (0, 9, "0.9.0"), (1, 7, "1.7.0")] {
+        unsafe { set(major, minor, 1) };
+        let e = err(Library::open(&path));
+        assert!(
+            e.contains(&format!("built for plugin ABI {plugin}"))
+                && e.contains("this planner speaks 1.0.0"),
+            "{e}"
+        );
+    }
+    // Wrong kind for the slot.
+    unsafe { set(1, 0, 2) };
+    let l = Library::open(&path).unwrap();
+    let e = LibLocalizer::new(&l, "").err().unwrap().to_string();
+    assert!(
+        e.contains("is a drive plugin, not a localization plugin"),
+        "{e}"
+    );
+    unsafe { set(1, 0, 1) };
+    let l = Library::open(&path).unwrap();
+    for (config, expect) in [
+        (
+            r#"{"fail": "config"}"#,
+            "plugin faulty: configuration rejected: unknown field `colour`",
+        ),
+        (r#"{"fail": "init"}"#, "plugin faulty: could not start: "),
+        (
+            r#"{"fail": "panic-init"}"#,
+            "plugin faulty: panicked while starting: deliberate panic while starting",
+        ),
+    ] {
+        let e = LibLocalizer::new(&l, config).err().unwrap().to_string();
+        assert!(e.contains(expect), "{config}: {e}");
+    }
+    // A panic mid-run is an error, not an abort.
+    let mut loc = LibLocalizer::new(&l, r#"{"fail": "panic-run"}"#).unwrap();
+    let k = Intrinsics::D435_848X480;
+    let data = vec![0u16; (k.width * k.height) as usize];
+    let mount = reference_mount();
+    let ctx = LocalizationContext {
+        mount: &mount,
+        plate_thickness: 0.012,
+        edge_side: EdgeSide::Right,
+        raster_start: None,
+        previous: None,
+    };
+    let e = loc
+        .localize(
+            &DepthFrame {
+                data: &data,
+                intrinsics: &k,
+                time_s: 0.0,
+            },
+            &ctx,
+        )
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("faulty panicked: deliberate panic while localizing"),
+        "{e}"
+    );
+    drop(loc);
+    // And in a run, the executor stops the crawler with the plugin's name in the summary.
+    let m = example_mission(
+        &format!(
+            "  plugin: {}\n  config: {{fail: panic-run}}",
+            path.display()
+        ),
+        "faulty",
+    );
+    let (o, s) = run(&m, "faulty");
+    assert_eq!(
+        o.status.code(),
+        Some(4),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(s["stop"]["kind"], "plugin-fault");
+    let msg = s["stop"]["message"].as_str().unwrap();
+    assert!(msg.contains("faulty") && msg.contains("panicked"), "{msg}");
+    // A name found nowhere says where it looked.
+    let m = example_mission("  plugin: no-such-plugin", "missing");
+    let (o, _) = run(&m, "missing");
+    assert_eq!(o.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("no-such-plugin") && e.contains("neither built in"),
+        "{e}"
+    );
+}
