@@ -270,3 +270,37 @@ fn every_broken_plugin_gets_its_own_error() {
         "{e}"
     );
 }
+
+#[test]
+fn plugins_list_and_info_show_built_ins_and_libraries() {
+    let o = Command::new(env!("CARGO_BIN_EXE_planner"))
+        .args(["plugins", "list"])
+        .env("PLANNER_PLUGIN_PATH", lib_dir())
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let t = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        t.lines()
+            .any(|l| l.starts_with("depth-edge") && l.contains("built in")),
+        "{t}"
+    );
+    assert!(
+        t.lines().any(|l| l.starts_with("median-edge")
+            && l.contains("localization")
+            && l.contains("1.0.0")
+            && l.contains("libmedian_edge.so")),
+        "{t}"
+    );
+    let o = Command::new(env!("CARGO_BIN_EXE_planner"))
+        .args(["plugins", "info", "median-edge"])
+        .env("PLANNER_PLUGIN_PATH", lib_dir())
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let t = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        t.contains("rough plate surfaces") && t.contains("\"window\""),
+        "{t}"
+    );
+}

@@ -4,6 +4,7 @@
 mod eval;
 mod localize;
 mod plan;
+mod plugins;
 mod render;
 mod run;
 mod schema;
@@ -35,6 +36,8 @@ enum Command {
     Schema(schema::Args),
     /// Localize the crawler against the plate edges in depth frames (16-bit PNGs).
     Localize(localize::Args),
+    /// List the plugins, or show one plugin's documentation and configuration schema.
+    Plugins(plugins::Args),
     /// Reproduce the paper's static and dynamic tests on the simulator.
     Eval(eval::Args),
     /// Write synthetic depth frames of the paper's static protocol, a camera file and the truth.
@@ -52,6 +55,7 @@ pub fn main() -> ExitCode {
         Command::Localize(a) => localize::run(a),
         Command::Render(a) => render::run(a),
         Command::Eval(a) => eval::run(a),
+        Command::Plugins(a) => plugins::run(a),
     };
     match result {
         Ok(code) => code,

@@ -723,14 +723,14 @@ macro_rules! export_plugin {
                         a
                     };
                     A.as_ptr() as *const ::std::ffi::c_char
-        },
-                kind: $crate::export_plugin!(@kind $kind) as u32,
+                },
+        kind: $crate::export_plugin!(@kind $kind) as u32,
                 config_schema: concat!($schema, "\0").as_ptr() as *const ::std::ffi::c_char,
                 docs: concat!($docs, "\0").as_ptr() as *const ::std::ffi::c_char,
                 create: $crate::abi::create::<__PlannerPluginFactory>,
                 destroy: $crate::abi::destroy::<$ty>,
-        free_string: $crate::abi::free_string,
-                vtable: $crate::export_plugin!(@vtable $kind, $ty),
+                free_string: $crate::abi::free_string,
+        vtable: $crate::export_plugin!(@vtable $kind, $ty),
             });
         /// The plugin's entry point: its descriptor.
         #[unsafe(no_mangle)]

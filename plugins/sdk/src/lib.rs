@@ -8,6 +8,44 @@
 //!
 //! Numbers are SI inside (metres, radians, seconds); the serialised forms of these types use
 //! millimetres and degrees with the unit in the field name, as files and people expect.
+//!
+//! # Quick start: a plugin
+//!
+//! Implement a trait ([`Localizer`], [`Drive`] or [`Probe`]) and export it with
+//! [`export_plugin!`]; build the crate as a `cdylib` and name it in a mission
+//! (`plugins/sdk/README.md` is the author's guide):
+//!
+//! ```
+//! use planner_sdk::{Drive, EncoderCounts, PluginError, WheelSpeeds};
+//!
+//! /// A drive that goes nowhere, counting nothing.
+//! pub struct Parked;
+//!
+//! impl Drive for Parked {
+//!     fn name(&self) -> &str { "parked" }
+//!     fn command(&mut self, _: WheelSpeeds, _: f64) -> Result<(), PluginError> { Ok(()) }
+//!     fn encoders(&mut self) -> Result<EncoderCounts, PluginError> { Ok(EncoderCounts::default()) }
+//!     fn stop(&mut self) -> Result<(), PluginError> { Ok(()) }
+//! }
+//!
+//! planner_sdk::export_plugin! {
+//!     kind: drive,
+//!     name: "parked",
+//!     version: "0.1.0",
+//!     schema: r#"{"type": "object"}"#,
+//!     docs: "A drive that never moves.",
+//!     plugin: Parked,
+//!     create: |config: &str| {
+//!         if config.contains("wheels") {
+//!             return Err(PluginError::Config("parked drives have no wheels to set".into()));
+//!         }
+//!         Ok(Parked)
+//!     },
+//! }
+//!
+//! let d = unsafe { &*planner_plugin_descriptor() };
+//! assert_eq!(d.kind, planner_sdk::abi::PluginKind::Drive as u32);
+//! ```
 #![deny(missing_docs)]
 
 pub mod abi;

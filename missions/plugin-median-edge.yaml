@@ -1,0 +1,86 @@
+# yaml-language-server: $schema=mission.schema.json
+# The paper's receipt inspection with a localizer loaded from a plugin library (see
+# plugins/sdk/README.md). Otherwise as receipt-2x1-steel.yaml: the paper's 2 × 1 m, 12 mm carbon-steel plate (Gilmour et al., Fig. 1
+# and Fig. 3): three line scans along the length at quarter widths, an edge line 50 mm in from
+# each long edge, and spot gauges where the lines cross the quarter lengths.
+name: plugin-median-edge
+description: Paper set-up, 240 lux yard lighting; start 200 mm from the south edge, 1400 mm from the east edge ahead.
+
+plate:
+  id: P-2024-0117
+  length_mm: 2000
+  width_mm: 1000
+  thickness_mm: 12
+  material: steel
+  grade: S355J2+N
+  heat_number: H-58213
+
+pattern:
+  preset: receipt-grid
+  line_ratios: [0.25, 0.5, 0.75]
+  edge_offset_mm: 50
+  gauge_ratios: [0.25, 0.5, 0.75]
+  min_coverage_percent: 10
+
+crawler:
+  model: scorpion-2
+  footprint_length_mm: 280
+  footprint_width_mm: 220
+  track_width_mm: 200
+  wheel_radius_mm: 30
+  encoder_counts_per_rev: 1024
+  max_speed_mm_s: 100
+  camera:
+    intrinsics: {width: 848, height: 480, fx: 426.0, fy: 426.0, ppx: 424.0, ppy: 240.0, depth_scale: 0.001}
+    mount: {x_mm: 50, y_mm: 0, z_mm: 300, pitch_deg: 30, roll_deg: 0, yaw_deg: 0}
+    max_range_mm: 2000
+
+localization:
+  # The example plugin library: build it with `cargo build --release -p planner-median-edge`,
+  # then run with PLANNER_PLUGIN_PATH=target/release.
+  plugin: median-edge
+  config: {window: 5, depth_edge: {mode: robust}}
+
+drive:
+  plugin: sim
+
+probe:
+  plugin: sim-ut
+  footprint_width_mm: 30
+  # On an arm to the crawler's right, so that the edge lines can be scanned with the
+  # footprint well clear of the edge.
+  x_mm: 0
+  y_mm: -200
+  gauge_dwell_s: 3
+
+control:
+  lookahead_mm: 150
+  set_speed_mm_s: 40
+  kp_mm_s_per_deg: 15
+  rate_hz: 10
+
+safety:
+  min_edge_clearance_mm: 20
+  slow_after_refused_frames: 5
+  stop_after_refused_frames: 15
+
+start:
+  corner: south-west
+  edge: south
+  offset_mm: 200
+  distance_to_edge_ahead_mm: 1400
+
+# The simulated world `planner run` drives in (ignored on hardware): steel at 240 lux, the
+# camera 0.5° steeper and 0.3° rolled against its nominal mount, a 1 % motor mismatch, and two
+# flaws under the scan lines for the probe to find.
+simulation:
+  seed: 1
+  profile: steel-240lux
+  pitch_error_deg: 0.5
+  roll_error_deg: -0.3
+  motor_mismatch_percent: 1
+  slip_percent: 0.5
+  thickness_variation_mm: 0.1
+  defects:
+    - {kind: lamination, x_mm: 1200, y_mm: 500, diameter_mm: 40, depth_mm: 6}
+    - {kind: inclusion, x_mm: 700, y_mm: 250, diameter_mm: 10, depth_mm: 4}
