@@ -112,17 +112,17 @@ pub fn run(a: Args) -> Result<ExitCode> {
         });
         writeln!(truth, "{line}")?;
     }
-    println!(
+    super::out(&format!(
         "wrote {} frames ({}), camera.yaml and truth.jsonl to {}",
         a.count,
         noise.name,
         a.out.display()
-    );
-    println!(
+    ))?;
+    super::out(&format!(
         "try: planner localize --camera {0}/camera.yaml --thickness-mm {1} --edge {2} {0}",
         a.out.display(),
         a.thickness_mm,
         side.name()
-    );
+    ))?;
     Ok(ExitCode::SUCCESS)
 }

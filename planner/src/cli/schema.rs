@@ -7,6 +7,6 @@ use std::process::ExitCode;
 pub struct Args {}
 
 pub fn run(_: Args) -> Result<ExitCode> {
-    println!("{}", planner::mission::schema_json());
+    super::out(&planner::mission::schema_json())?;
     Ok(ExitCode::SUCCESS)
 }

@@ -15,15 +15,19 @@ pub struct Args {
 pub fn run(a: Args) -> Result<ExitCode> {
     let m = mission::load(&a.mission)?;
     let p = &m.plate;
-    println!("{}: valid mission \"{}\"", a.mission.display(), m.name);
-    println!(
+    super::out(&format!(
+        "{}: valid mission \"{}\"",
+        a.mission.display(),
+        m.name
+    ))?;
+    super::out(&format!(
         "  plate {} {:.0} × {:.0} × {} mm {}",
         p.id,
         to_mm(p.length),
         to_mm(p.width),
         to_mm(p.thickness),
         p.material.name()
-    );
+    ))?;
     let gauges = match &m.pattern.gauges {
         None => String::new(),
         Some(GaugeGrid::Counts { counts, .. }) => {
@@ -37,23 +41,26 @@ pub fn run(a: Args) -> Result<ExitCode> {
             )
         }
     };
-    println!("  pattern {}{gauges}", m.pattern.pattern.preset().name());
-    println!(
+    super::out(&format!(
+        "  pattern {}{gauges}",
+        m.pattern.pattern.preset().name()
+    ))?;
+    super::out(&format!(
         "  plugins: localization {}, drive {}, probe {}",
         m.localization.plugin.plugin, m.drive.plugin, m.probe.plugin.plugin
-    );
-    println!(
+    ))?;
+    super::out(&format!(
         "  control: T_x {:.0} mm, v_s {:.0} mm/s, K_p {:.1} (mm/s)/deg at {} Hz",
         to_mm(m.control.lookahead),
         to_mm(m.control.set_speed),
         to_mm(m.control.kp) * std::f64::consts::PI / 180.0,
         m.control.rate_hz
-    );
-    println!(
+    ))?;
+    super::out(&format!(
         "  start ({:.0}, {:.0}) mm heading {}",
         to_mm(m.start.pose.x),
         to_mm(m.start.pose.y),
         m.start.travel
-    );
+    ))?;
     Ok(ExitCode::SUCCESS)
 }
