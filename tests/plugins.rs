@@ -304,3 +304,41 @@ fn plugins_list_and_info_show_built_ins_and_libraries() {
         "{t}"
     );
 }
+
+#[test]
+fn a_frame_source_plugin_replays_frames_exactly() {
+    use planner::plugin_host::LibFrameSource;
+    use planner_sdk::FrameSource;
+    let dir = std::env::temp_dir().join(format!("planner-plugin-frames-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = Command::new(env!("CARGO_BIN_EXE_planner"))
+        .args(["render", "--out", dir.to_str().unwrap(), "--count", "3"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let l = Library::open(&lib("png_replay")).unwrap();
+    assert_eq!(l.kind, Some(planner_sdk::abi::PluginKind::FrameSource));
+    let config = format!(
+        r#"{{"folder": "{}", "intrinsics": {{"width": 848, "height": 480, "fx": 426.0, "fy": 426.0, "ppx": 424.0, "ppy": 240.0, "depth_scale": 0.001}}}}"#,
+        dir.display()
+    );
+    let mut src = LibFrameSource::new(&l, &config).unwrap();
+    src.start().unwrap();
+    assert_eq!(src.intrinsics(), Intrinsics::D435_848X480);
+    for i in 0..3 {
+        let want = planner::depth_png::read(&dir.join(format!("frame-{i:03}.png"))).unwrap();
+        let got = src.frame(i as f64).unwrap().expect("a frame").to_vec();
+        assert_eq!(got, want.data, "frame {i}");
+    }
+    assert!(src.frame(3.0).unwrap().is_none(), "the folder is exhausted");
+    src.stop().unwrap();
+    // Its errors name it and the folder.
+    let e = LibFrameSource::new(&l, r#"{"folder": "/no/such/folder", "intrinsics": {"width": 1, "height": 1, "fx": 1, "fy": 1, "ppx": 0, "ppy": 0, "depth_scale": 0.001}}"#)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("png-replay") && e.contains("/no/such/folder"),
+        "{e}"
+    );
+}

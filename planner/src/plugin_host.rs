@@ -4,12 +4,13 @@
 //! panic-catching trampolines; a library stays loaded while anything made by it lives.
 
 use planner_sdk::abi::{
-    self, ABI_VERSION, AbiFrame, AbiLocalization, AbiStatus, AbiVersion, DriveVTable,
-    LocalizerVTable, PluginDescriptor, PluginKind, ProbeVTable,
+    self, ABI_VERSION, AbiFrame, AbiIntrinsics, AbiLocalization, AbiStatus, AbiVersion,
+    DriveVTable, FrameSourceVTable, LocalizerVTable, PluginDescriptor, PluginKind, ProbeVTable,
 };
 use planner_sdk::{
-    DepthFrame, Drive, EncoderCounts, EstimateQuality, GaugeReading, Indication, Localization,
-    LocalizationContext, Localizer, PluginError, Probe, Refusal, ScanSample, WheelSpeeds,
+    DepthFrame, Drive, EncoderCounts, EstimateQuality, FrameSource, GaugeReading, Indication,
+    Intrinsics, Localization, LocalizationContext, Localizer, PluginError, Probe, Refusal,
+    ScanSample, WheelSpeeds,
 };
 use std::ffi::{CStr, CString, c_char, c_void};
 use std::path::{Path, PathBuf};
@@ -278,9 +279,30 @@ impl LibLocalizer {
     }
 }
 
+impl LibLocalizer {
+    fn vt(&self) -> &LocalizerVTable {
+        // SAFETY: the descriptor's vtable is a LocalizerVTable for a localizer plugin.
+        unsafe { &*(self.i.lib.descriptor().vtable as *const LocalizerVTable) }
+    }
+}
+
 impl Localizer for LibLocalizer {
     fn name(&self) -> &str {
         &self.i.lib.name
+    }
+
+    fn start(&mut self) -> Result<(), PluginError> {
+        let mut err = std::ptr::null_mut();
+        // SAFETY: the ABI's localizer contract.
+        let s = unsafe { (self.vt().start)(self.i.this, &mut err) };
+        self.i.lib.status(s, err)
+    }
+
+    fn stop(&mut self) -> Result<(), PluginError> {
+        let mut err = std::ptr::null_mut();
+        // SAFETY: the ABI's localizer contract.
+        let s = unsafe { (self.vt().stop)(self.i.this, &mut err) };
+        self.i.lib.status(s, err)
     }
 
     fn localize(
@@ -289,8 +311,7 @@ impl Localizer for LibLocalizer {
         ctx: &LocalizationContext<'_>,
     ) -> Result<Localization, PluginError> {
         let lib = &self.i.lib;
-        // SAFETY: the descriptor's vtable is a LocalizerVTable for a localizer plugin.
-        let vt = unsafe { &*(lib.descriptor().vtable as *const LocalizerVTable) };
+        let vt = self.vt();
         let f = AbiFrame {
             data: frame.data.as_ptr(),
             len: frame.data.len(),
@@ -448,6 +469,86 @@ impl Probe for LibProbe {
         let s = unsafe { (self.vt().gauge)(self.i.this, &mut t, &mut err) };
         self.i.lib.status(s, err)?;
         Ok(GaugeReading { thickness: t })
+    }
+}
+
+/// A frame source from a plugin library.
+pub struct LibFrameSource {
+    i: Instance,
+    intrinsics: Intrinsics,
+}
+
+impl LibFrameSource {
+    /// Creates the library's frame source from `config` (JSON text) and asks its intrinsics.
+    pub fn new(lib: &Arc<Library>, config: &str) -> Result<Self, HostError> {
+        let this = lib.create(PluginKind::FrameSource, config)?;
+        let mut s = LibFrameSource {
+            i: Instance {
+                this,
+                lib: lib.clone(),
+            },
+            intrinsics: Intrinsics::D435_848X480,
+        };
+        let mut k = abi::intrinsics_to_abi(&s.intrinsics);
+        let mut err = std::ptr::null_mut();
+        // SAFETY: the ABI's frame-source contract.
+        let st = unsafe { (s.vt().intrinsics)(s.i.this, &mut k, &mut err) };
+        s.i.lib.status(st, err).map_err(|e| HostError::InitFailed {
+            name: lib.name.clone(),
+            message: e.to_string(),
+        })?;
+        s.intrinsics = intrinsics_from_abi(&k);
+        Ok(s)
+    }
+
+    fn vt(&self) -> &FrameSourceVTable {
+        // SAFETY: a frame-source plugin's vtable is a FrameSourceVTable.
+        unsafe { &*(self.i.lib.descriptor().vtable as *const FrameSourceVTable) }
+    }
+}
+
+fn intrinsics_from_abi(k: &AbiIntrinsics) -> Intrinsics {
+    Intrinsics {
+        width: k.width,
+        height: k.height,
+        fx: k.fx,
+        fy: k.fy,
+        ppx: k.ppx,
+        ppy: k.ppy,
+        depth_scale: k.depth_scale,
+    }
+}
+
+impl FrameSource for LibFrameSource {
+    fn name(&self) -> &str {
+        &self.i.lib.name
+    }
+    fn start(&mut self) -> Result<(), PluginError> {
+        let mut err = std::ptr::null_mut();
+        // SAFETY: the ABI's frame-source contract.
+        let s = unsafe { (self.vt().start)(self.i.this, &mut err) };
+        self.i.lib.status(s, err)
+    }
+    fn stop(&mut self) -> Result<(), PluginError> {
+        let mut err = std::ptr::null_mut();
+        // SAFETY: the ABI's frame-source contract.
+        let s = unsafe { (self.vt().stop)(self.i.this, &mut err) };
+        self.i.lib.status(s, err)
+    }
+    fn intrinsics(&self) -> Intrinsics {
+        self.intrinsics
+    }
+    fn frame(&mut self, time_s: f64) -> Result<Option<&[u16]>, PluginError> {
+        let (mut data, mut len) = (std::ptr::null(), 0usize);
+        let mut err = std::ptr::null_mut();
+        // SAFETY: the ABI's frame-source contract.
+        let s = unsafe { (self.vt().frame)(self.i.this, time_s, &mut data, &mut len, &mut err) };
+        self.i.lib.status(s, err)?;
+        if data.is_null() {
+            return Ok(None);
+        }
+        // SAFETY: the plugin keeps the frame alive until the next call, which needs &mut self.
+        Ok(Some(unsafe { std::slice::from_raw_parts(data, len) }))
     }
 }
 

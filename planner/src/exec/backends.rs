@@ -3,7 +3,9 @@
 
 use crate::mission::file::DefectKindFile;
 use crate::mission::model::Mission;
-use crate::plugin_host::{HostError, LibDrive, LibLocalizer, LibProbe, Library, locate};
+use crate::plugin_host::{
+    HostError, LibDrive, LibFrameSource, LibLocalizer, LibProbe, Library, locate,
+};
 use planner_depth_edge::DepthEdge;
 use planner_sdk::math::Point2;
 use planner_sdk::{Drive, FrameSource, Localizer, Probe};
@@ -147,7 +149,17 @@ pub fn build(m: &Mission) -> Result<Backends, BackendError> {
             LibLocalizer::new,
         )?),
     };
-    let source: Box<dyn FrameSource> = Box::new(SimCamera::new(shared.clone()));
+    let source: Box<dyn FrameSource> = match m.localization.source.as_str() {
+        "sim" => Box::new(SimCamera::new(shared.clone())),
+        other => Box::new(library(
+            m,
+            "localization.source",
+            other,
+            "sim",
+            &serde_json::Value::Null,
+            LibFrameSource::new,
+        )?),
+    };
     let drive: Box<dyn Drive> = match m.drive.plugin.as_str() {
         "sim" => Box::new(SimDrive::new(shared.clone())),
         other => Box::new(library(

@@ -786,6 +786,16 @@ pub fn run(
     let mut legs_done = 0;
     let mut scan_done = 0;
     let outcome = (|| -> Result<(), Halt> {
+        if let Err(e) = r.b.source.start() {
+            return Err(r.halt("plugin-fault", format!("{}: {e}", r.b.source.name()), None));
+        }
+        if let Err(e) = r.b.localizer.start() {
+            return Err(r.halt(
+                "plugin-fault",
+                format!("{}: {e}", r.b.localizer.name()),
+                None,
+            ));
+        }
         if let Err(e) = r.b.drive.enable() {
             return Err(r.halt("drive-fault", format!("{}: {e}", r.b.drive.name()), None));
         }
@@ -815,6 +825,15 @@ pub fn run(
         let _ = r.b.drive.stop();
         Ok(())
     })();
+    // Lifecycle ends whatever happened; a failure here is logged, the stop reason stands.
+    for (name, result) in [
+        (r.b.localizer.name().to_string(), r.b.localizer.stop()),
+        (r.b.source.name().to_string(), r.b.source.stop()),
+    ] {
+        if let Err(e) = result {
+            let _ = r.rec.log(r.t, &format!("{name}: could not stop: {e}"));
+        }
+    }
     let stop = match outcome {
         Ok(()) => Stop {
             kind: "completed",

@@ -367,7 +367,8 @@ pub struct LocalizationFile {
     pub plugin: Option<String>,
     /// Configuration handed to the plugin as is.
     pub config: Option<serde_json::Value>,
-    /// Where depth frames come from: `sim` (default, the simulator's camera).
+    /// Where depth frames come from: `sim` (default, the simulator's camera), or a frame-source
+    /// plugin library by name or path.
     pub source: Option<String>,
     /// Nearest start of the parallel-edge raster ahead of the crawler origin, mm (default 270,
     /// the paper's Table 3). The planner moves it forward on legs far from their edge.

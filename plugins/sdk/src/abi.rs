@@ -1,4 +1,4 @@
-//! The C ABI beneath the plugin traits: `#[repr(C)]` types only, owned error strings, one entry
+//! The C ABI beneath the plugin traits (localizer, drive, probe, frame source): `#[repr(C)]` types only, owned error strings, one entry
 //! symbol. A plugin library exports [`ENTRY_SYMBOL`], a function returning a pointer to a
 //! [`PluginDescriptor`] whose first field, the [`AbiVersion`], keeps its layout in every version
 //! of the ABI: the host reads it, and only it, before deciding whether to touch the rest.
@@ -13,6 +13,7 @@ use crate::frames::EdgeSide;
 use crate::localization::{LocalizationContext, Localizer};
 use crate::math::Point3;
 use crate::probe::Probe;
+use crate::source::FrameSource;
 use crate::{CameraMount, DepthFrame, Intrinsics};
 use std::ffi::{CStr, CString, c_char, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -63,6 +64,8 @@ pub enum PluginKind {
     Drive = 2,
     /// [`Probe`].
     Probe = 3,
+    /// [`FrameSource`].
+    FrameSource = 4,
 }
 
 impl PluginKind {
@@ -72,6 +75,7 @@ impl PluginKind {
             PluginKind::Localizer => "localization",
             PluginKind::Drive => "drive",
             PluginKind::Probe => "probe",
+            PluginKind::FrameSource => "frame-source",
         }
     }
 
@@ -81,6 +85,7 @@ impl PluginKind {
             1 => Some(PluginKind::Localizer),
             2 => Some(PluginKind::Drive),
             3 => Some(PluginKind::Probe),
+            4 => Some(PluginKind::FrameSource),
             _ => None,
         }
     }
@@ -207,6 +212,10 @@ pub struct AbiScanSample {
 /// Entry points of a localizer.
 #[repr(C)]
 pub struct LocalizerVTable {
+    /// [`Localizer::start`].
+    pub start: unsafe extern "C" fn(*mut c_void, *mut *mut c_char) -> AbiStatus,
+    /// [`Localizer::stop`].
+    pub stop: unsafe extern "C" fn(*mut c_void, *mut *mut c_char) -> AbiStatus,
     /// Localizes one frame.
     pub localize: unsafe extern "C" fn(
         *mut c_void,
@@ -245,6 +254,27 @@ pub struct ProbeVTable {
         unsafe extern "C" fn(*mut c_void, *mut AbiScanSample, *mut *mut c_char) -> AbiStatus,
     /// [`Probe::gauge`]: thickness, m.
     pub gauge: unsafe extern "C" fn(*mut c_void, *mut f64, *mut *mut c_char) -> AbiStatus,
+}
+
+/// Entry points of a frame source.
+#[repr(C)]
+pub struct FrameSourceVTable {
+    /// [`FrameSource::start`].
+    pub start: unsafe extern "C" fn(*mut c_void, *mut *mut c_char) -> AbiStatus,
+    /// [`FrameSource::stop`].
+    pub stop: unsafe extern "C" fn(*mut c_void, *mut *mut c_char) -> AbiStatus,
+    /// [`FrameSource::intrinsics`].
+    pub intrinsics:
+        unsafe extern "C" fn(*mut c_void, *mut AbiIntrinsics, *mut *mut c_char) -> AbiStatus,
+    /// [`FrameSource::frame`]: the data pointer and length (null for no frame), valid until the
+    /// next call.
+    pub frame: unsafe extern "C" fn(
+        *mut c_void,
+        f64,
+        *mut *const u16,
+        *mut usize,
+        *mut *mut c_char,
+    ) -> AbiStatus,
 }
 
 /// What a plugin library describes itself as. `abi` must stay the first field.
@@ -526,10 +556,93 @@ unsafe extern "C" fn localize<T: Localizer>(
 /// The vtables of a plugin type.
 pub struct VTables<T>(std::marker::PhantomData<T>);
 
+unsafe extern "C" fn localizer_start<T: Localizer>(
+    this: *mut c_void,
+    err: *mut *mut c_char,
+) -> AbiStatus {
+    // SAFETY: `this` came from create() for T.
+    unsafe { guard(err, || (&mut *(this as *mut T)).start()) }
+}
+
+unsafe extern "C" fn localizer_stop<T: Localizer>(
+    this: *mut c_void,
+    err: *mut *mut c_char,
+) -> AbiStatus {
+    // SAFETY: `this` came from create() for T.
+    unsafe { guard(err, || (&mut *(this as *mut T)).stop()) }
+}
+
 impl<T: Localizer> VTables<T> {
     /// The localizer vtable of `T`.
     pub const LOCALIZER: LocalizerVTable = LocalizerVTable {
+        start: localizer_start::<T>,
+        stop: localizer_stop::<T>,
         localize: localize::<T>,
+    };
+}
+
+unsafe extern "C" fn source_start<T: FrameSource>(
+    this: *mut c_void,
+    err: *mut *mut c_char,
+) -> AbiStatus {
+    // SAFETY: `this` came from create() for T.
+    unsafe { guard(err, || (&mut *(this as *mut T)).start()) }
+}
+
+unsafe extern "C" fn source_stop<T: FrameSource>(
+    this: *mut c_void,
+    err: *mut *mut c_char,
+) -> AbiStatus {
+    // SAFETY: `this` came from create() for T.
+    unsafe { guard(err, || (&mut *(this as *mut T)).stop()) }
+}
+
+unsafe extern "C" fn source_intrinsics<T: FrameSource>(
+    this: *mut c_void,
+    out: *mut AbiIntrinsics,
+    err: *mut *mut c_char,
+) -> AbiStatus {
+    // SAFETY: `this` came from create() for T; out is the host's.
+    unsafe {
+        guard(err, || {
+            *out = intrinsics_to_abi(&(*(this as *mut T)).intrinsics());
+            Ok(())
+        })
+    }
+}
+
+unsafe extern "C" fn source_frame<T: FrameSource>(
+    this: *mut c_void,
+    time_s: f64,
+    data: *mut *const u16,
+    len: *mut usize,
+    err: *mut *mut c_char,
+) -> AbiStatus {
+    // SAFETY: `this` came from create() for T; data and len are the host's.
+    unsafe {
+        guard(err, || {
+            match (*(this as *mut T)).frame(time_s)? {
+                Some(f) => {
+                    *data = f.as_ptr();
+                    *len = f.len();
+                }
+                None => {
+                    *data = std::ptr::null();
+                    *len = 0;
+                }
+            }
+            Ok(())
+        })
+    }
+}
+
+impl<T: FrameSource> VTables<T> {
+    /// The frame-source vtable of `T`.
+    pub const FRAME_SOURCE: FrameSourceVTable = FrameSourceVTable {
+        start: source_start::<T>,
+        stop: source_stop::<T>,
+        intrinsics: source_intrinsics::<T>,
+        frame: source_frame::<T>,
     };
 }
 
@@ -744,6 +857,9 @@ macro_rules! export_plugin {
     (@kind drive) => {
         $crate::abi::PluginKind::Drive
     };
+    (@kind frame_source) => {
+        $crate::abi::PluginKind::FrameSource
+    };
     (@kind probe) => {
         $crate::abi::PluginKind::Probe
     };
@@ -753,6 +869,10 @@ macro_rules! export_plugin {
     };
     (@vtable drive, $ty:ty) => {
         &$crate::abi::VTables::<$ty>::DRIVE as *const $crate::abi::DriveVTable
+            as *const ::std::ffi::c_void
+    };
+    (@vtable frame_source, $ty:ty) => {
+        &$crate::abi::VTables::<$ty>::FRAME_SOURCE as *const $crate::abi::FrameSourceVTable
             as *const ::std::ffi::c_void
     };
     (@vtable probe, $ty:ty) => {

@@ -26,6 +26,16 @@ pub trait Localizer {
     /// The plugin's name as missions refer to it.
     fn name(&self) -> &str;
 
+    /// Called once before the first frame of a run.
+    fn start(&mut self) -> Result<(), PluginError> {
+        Ok(())
+    }
+
+    /// Called once after the last frame of a run (also after a stop).
+    fn stop(&mut self) -> Result<(), PluginError> {
+        Ok(())
+    }
+
     /// Localizes one frame. An `Err` is a fault of the plugin itself (the run stops safely); a
     /// frame that cannot be trusted is `Ok(Localization::Refused(..))`.
     fn localize(

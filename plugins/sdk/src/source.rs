@@ -9,6 +9,14 @@ use crate::math::Real;
 pub trait FrameSource {
     /// The plugin's name.
     fn name(&self) -> &str;
+    /// Opens the device or recording; called once before the first frame.
+    fn start(&mut self) -> Result<(), PluginError> {
+        Ok(())
+    }
+    /// Closes it; called once at the end of a run (also after a stop).
+    fn stop(&mut self) -> Result<(), PluginError> {
+        Ok(())
+    }
     /// The stream's intrinsics (from the device, for a live camera).
     fn intrinsics(&self) -> Intrinsics;
     /// The frame for time `time_s`, or `None` when no frame came. The slice lives until the
