@@ -342,3 +342,63 @@ fn a_frame_source_plugin_replays_frames_exactly() {
         "{e}"
     );
 }
+
+#[test]
+fn plugins_new_writes_a_skeleton_that_builds_and_loads() {
+    let dir = std::env::temp_dir().join(format!("planner-skeleton-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = Command::new(env!("CARGO_BIN_EXE_planner"))
+        .args([
+            "plugins",
+            "new",
+            "skeleton-probe",
+            "--kind",
+            "probe",
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Build it with the workspace's lock file and target folder, offline: every crate it needs
+    // is already in the local registry from building the workspace.
+    std::fs::copy(root().join("Cargo.lock"), dir.join("Cargo.lock")).unwrap();
+    let target = lib_dir().parent().unwrap().to_path_buf();
+    let profile = lib_dir()
+        .file_name()
+        .unwrap()
+        .to_string_lossy()
+        .into_owned();
+    let mut cargo = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+    cargo
+        .args(["build", "--offline", "--quiet"])
+        .current_dir(&dir)
+        .env("CARGO_TARGET_DIR", &target);
+    if profile == "release" {
+        cargo.arg("--release");
+    }
+    let b = cargo.output().unwrap();
+    assert!(
+        b.status.success(),
+        "the skeleton does not build:\n{}",
+        String::from_utf8_lossy(&b.stderr)
+    );
+    let so = lib_dir().join("libskeleton_probe.so");
+    let l = Library::open(&so).unwrap();
+    assert_eq!(l.name, "skeleton-probe");
+    assert_eq!(l.kind, Some(planner_sdk::abi::PluginKind::Probe));
+    let mut p = planner::plugin_host::LibProbe::new(&l, "").unwrap();
+    use planner_sdk::Probe;
+    assert_eq!(p.sample().unwrap().back_wall, 1.0);
+    let e = planner::plugin_host::LibProbe::new(&l, r#"{"colour": 1}"#)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("skeleton-probe") && e.contains("unknown field"),
+        "{e}"
+    );
+    drop(p);
+    drop(l);
+    let _ = std::fs::remove_file(&so);
+}

@@ -23,6 +23,107 @@ enum Sub {
         /// The plugin.
         name: String,
     },
+    /// Write a buildable skeleton of a new plugin crate.
+    New {
+        /// The plugin's name (lower case, dashes allowed).
+        name: String,
+        /// What it implements.
+        #[arg(long, value_enum)]
+        kind: NewKind,
+        /// Folder to create (default: the name).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// The planner SDK crate the skeleton builds against.
+        #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/../plugins/sdk"))]
+        sdk: PathBuf,
+    },
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum NewKind {
+    Localizer,
+    Drive,
+    Probe,
+    FrameSource,
+}
+
+/// The trait implementation of a skeleton, by kind.
+fn skeleton_impl(kind: NewKind, ty: &str, name: &str) -> String {
+    match kind {
+        NewKind::Localizer => format!(
+            "impl Localizer for {ty} {{\n    fn name(&self) -> &str {{\n        \"{name}\"\n    }}\n\n    fn localize(&mut self, frame: &DepthFrame<'_>, ctx: &LocalizationContext<'_>) -> Result<Localization, PluginError> {{\n        let _ = (frame, ctx, &self.config);\n        // Find the edge here; refuse rather than guess.\n        Ok(Localization::Refused(Refusal {{ reason: \"not written yet\".into(), quality: None }}))\n    }}\n}}\n"
+        ),
+        NewKind::Drive => format!(
+            "impl Drive for {ty} {{\n    fn name(&self) -> &str {{\n        \"{name}\"\n    }}\n\n    fn command(&mut self, speeds: WheelSpeeds, dt: f64) -> Result<(), PluginError> {{\n        // Send the wheel speeds (m/s); never block or retry.\n        let _ = (speeds, dt, &self.config);\n        Ok(())\n    }}\n\n    fn encoders(&mut self) -> Result<EncoderCounts, PluginError> {{\n        Ok(EncoderCounts::default())\n    }}\n\n    fn stop(&mut self) -> Result<(), PluginError> {{\n        Ok(())\n    }}\n}}\n"
+        ),
+        NewKind::Probe => format!(
+            "impl Probe for {ty} {{\n    fn name(&self) -> &str {{\n        \"{name}\"\n    }}\n\n    fn sample(&mut self) -> Result<ScanSample, PluginError> {{\n        let _ = &self.config;\n        Ok(ScanSample {{ back_wall: 1.0, indication: None }})\n    }}\n\n    fn gauge(&mut self) -> Result<GaugeReading, PluginError> {{\n        Err(PluginError::Runtime(\"not written yet\".into()))\n    }}\n}}\n"
+        ),
+        NewKind::FrameSource => format!(
+            "impl FrameSource for {ty} {{\n    fn name(&self) -> &str {{\n        \"{name}\"\n    }}\n\n    fn intrinsics(&self) -> Intrinsics {{\n        Intrinsics::D435_848X480\n    }}\n\n    fn frame(&mut self, time_s: f64) -> Result<Option<&[u16]>, PluginError> {{\n        let _ = (time_s, &self.config);\n        Ok(None)\n    }}\n}}\n"
+        ),
+    }
+}
+
+fn new_plugin(
+    name: &str,
+    kind: NewKind,
+    out: Option<PathBuf>,
+    sdk: &std::path::Path,
+) -> Result<()> {
+    if name.is_empty()
+        || !name
+            .chars()
+            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-')
+    {
+        bail!("plugin name {name:?}: use lower-case letters, digits and dashes");
+    }
+    let dir = out.unwrap_or_else(|| PathBuf::from(name));
+    if dir.exists() {
+        bail!("{} exists already; choose another --out", dir.display());
+    }
+    let sdk = sdk
+        .canonicalize()
+        .map_err(|e| anyhow::anyhow!("SDK at {}: {e} (pass --sdk)", sdk.display()))?;
+    let lib = name.replace('-', "_");
+    let ty: String = name
+        .split('-')
+        .map(|w| {
+            let mut c = w.chars();
+            c.next()
+                .map(|f| f.to_ascii_uppercase().to_string() + c.as_str())
+                .unwrap_or_default()
+        })
+        .collect();
+    let (kind_word, imports) = match kind {
+        NewKind::Localizer => (
+            "localizer",
+            "DepthFrame, Localization, LocalizationContext, Localizer, PluginError, Refusal",
+        ),
+        NewKind::Drive => ("drive", "Drive, EncoderCounts, PluginError, WheelSpeeds"),
+        NewKind::Probe => ("probe", "GaugeReading, PluginError, Probe, ScanSample"),
+        NewKind::FrameSource => ("frame_source", "FrameSource, Intrinsics, PluginError"),
+    };
+    std::fs::create_dir_all(dir.join("src"))?;
+    super::write_file(
+        &dir.join("Cargo.toml"),
+        &format!(
+            "[package]\nname = \"{name}\"\nversion = \"0.1.0\"\nedition = \"2024\"\n\n[lib]\nname = \"{lib}\"\ncrate-type = [\"cdylib\"]\n\n[dependencies]\nplanner-sdk = {{ path = \"{}\" }}\nserde = {{ version = \"1\", features = [\"derive\"] }}\nserde_json = \"1\"\n\n# Not part of the planner's workspace.\n[workspace]\n",
+            sdk.display()
+        ),
+    )?;
+    super::write_file(
+        &dir.join("src/lib.rs"),
+        &format!(
+            "//! The {name} plugin ({kind_word}). Build with `cargo build --release`, then name it in a\n//! mission with PLANNER_PLUGIN_PATH=target/release. See the planner SDK's README.\n\nuse planner_sdk::{{{imports}}};\n\n/// The plugin's settings: the mission's `config:` map.\n#[derive(Debug, Default, serde::Deserialize)]\n#[serde(deny_unknown_fields)]\npub struct Config {{}}\n\n/// The plugin.\npub struct {ty} {{\n    config: Config,\n}}\n\n{}\nplanner_sdk::export_plugin! {{\n    kind: {kind_word},\n    name: \"{name}\",\n    version: env!(\"CARGO_PKG_VERSION\"),\n    schema: r#\"{{\"type\": \"object\", \"additionalProperties\": false}}\"#,\n    docs: \"What {name} does.\",\n    plugin: {ty},\n    create: |text: &str| {{\n        let config = if text.trim().is_empty() || text.trim() == \"null\" {{\n            Config::default()\n        }} else {{\n            serde_json::from_str(text).map_err(|e| PluginError::Config(e.to_string()))?\n        }};\n        Ok({ty} {{ config }})\n    }},\n}}\n",
+            skeleton_impl(kind, &ty, name)
+        ),
+    )?;
+    super::out(&format!(
+        "wrote {0}/Cargo.toml and {0}/src/lib.rs; build with: cd {0} && cargo build --release",
+        dir.display()
+    ))?;
+    Ok(())
 }
 
 /// (name, kind, docs, schema) of the built-ins.
@@ -91,6 +192,12 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 }
             }
         }
+        Sub::New {
+            name,
+            kind,
+            out,
+            sdk,
+        } => new_plugin(&name, kind, out, &sdk)?,
         Sub::Info { name } => {
             if let Some((n, kind, docs, schema)) = BUILTINS.iter().find(|b| b.0 == name) {
                 super::out(&format!(
