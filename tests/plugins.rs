@@ -2,8 +2,8 @@
 //! in and loaded as a `.so`; the example plugin drives a whole simulated run from its library;
 //! and every way a plugin can break gets its own clear error (the `faulty` fixture).
 //!
-//! The libraries are workspace members, so `cargo test --workspace` builds them beside the test
-//! binaries (`target/<profile>/lib*.so`).
+//! The plugin libraries are workspace members, but `cargo test` does not link `cdylib`s: the
+//! first test to need them builds them with cargo into the same target folder and profile.
 
 use planner::plugin_host::{HostError, LibLocalizer, Library};
 use planner_depth_edge::DepthEdge;
@@ -19,13 +19,40 @@ fn lib_dir() -> PathBuf {
     exe.parent().unwrap().parent().unwrap().to_path_buf()
 }
 
+/// Builds the workspace's plugin libraries once per test binary.
+fn ensure_built() {
+    static BUILT: std::sync::OnceLock<()> = std::sync::OnceLock::new();
+    BUILT.get_or_init(|| {
+        let target = lib_dir().parent().unwrap().to_path_buf();
+        let mut cargo = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+        cargo
+            .args(["build", "--quiet"])
+            .current_dir(root())
+            .env("CARGO_TARGET_DIR", &target);
+        for p in [
+            "planner-depth-edge-so",
+            "planner-median-edge",
+            "planner-png-replay",
+            "planner-faulty-plugin",
+        ] {
+            cargo.args(["-p", p]);
+        }
+        if lib_dir().file_name().is_some_and(|n| n == "release") {
+            cargo.arg("--release");
+        }
+        let o = cargo.output().expect("cargo runs");
+        assert!(
+            o.status.success(),
+            "building the plugin libraries failed:\n{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    });
+}
+
 fn lib(name: &str) -> PathBuf {
+    ensure_built();
     let p = lib_dir().join(format!("lib{name}.so"));
-    assert!(
-        p.is_file(),
-        "{} not built (cargo test --workspace builds it)",
-        p.display()
-    );
+    assert!(p.is_file(), "{} was not built", p.display());
     p
 }
 
@@ -98,6 +125,7 @@ fn example_mission(localization: &str, name: &str) -> PathBuf {
 }
 
 fn run(mission: &Path, name: &str) -> (std::process::Output, Value) {
+    ensure_built();
     let out =
         std::env::temp_dir().join(format!("planner-plugin-run-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
@@ -273,6 +301,7 @@ fn every_broken_plugin_gets_its_own_error() {
 
 #[test]
 fn plugins_list_and_info_show_built_ins_and_libraries() {
+    ensure_built();
     let o = Command::new(env!("CARGO_BIN_EXE_planner"))
         .args(["plugins", "list"])
         .env("PLANNER_PLUGIN_PATH", lib_dir())

@@ -27,12 +27,12 @@ pub enum HostError {
         path: PathBuf,
     },
     /// Not found by name on the search path.
-    #[error(
-        "plugin {name:?} is neither built in ({builtins}) nor found as lib{name}.so or {name}.so in {searched}"
-    )]
+    #[error("plugin {name:?} is neither built in ({builtins}) nor found as {files} in {searched}")]
     NotOnPath {
         /// The name.
         name: String,
+        /// The file names looked for.
+        files: String,
         /// Built-in names for the slot.
         builtins: String,
         /// Where it was looked for.
@@ -591,6 +591,7 @@ pub fn locate(
     }
     Err(HostError::NotOnPath {
         name: name.into(),
+        files: file_names.join(" or "),
         builtins: builtins.into(),
         searched: if dirs.is_empty() {
             "no folder (PLANNER_PLUGIN_PATH is unset)".into()
