@@ -6,6 +6,7 @@ mod localize;
 mod plan;
 mod plugins;
 mod render;
+mod report;
 mod run;
 mod schema;
 mod validate;
@@ -36,6 +37,8 @@ enum Command {
     Schema(schema::Args),
     /// Localize the crawler against the plate edges in depth frames (16-bit PNGs).
     Localize(localize::Args),
+    /// Re-evaluate a finished run against its requirement or another one.
+    Report(report::Args),
     /// List the plugins, or show one plugin's documentation and configuration schema.
     Plugins(plugins::Args),
     /// Reproduce the paper's static and dynamic tests on the simulator.
@@ -56,6 +59,7 @@ pub fn main() -> ExitCode {
         Command::Render(a) => render::run(a),
         Command::Eval(a) => eval::run(a),
         Command::Plugins(a) => plugins::run(a),
+        Command::Report(a) => report::run(a),
     };
     match result {
         Ok(code) => code,

@@ -108,15 +108,21 @@ pub fn run(a: Args) -> Result<ExitCode> {
         &mut progress,
     );
     bar.finish_and_clear();
+    let evaluation = planner::results::evaluate_folder(&m, &m.acceptance, &dir)?;
+    super::write_file(
+        &dir.join("evaluation.json"),
+        &(serde_json::to_string_pretty(&planner::results::to_json(&evaluation))? + "\n"),
+    )?;
     let summary = report::summary(&plan, &result, &iso);
     super::write_file(
         &dir.join("summary.json"),
         &(serde_json::to_string_pretty(&summary)? + "\n"),
     )?;
-    super::write_file(
-        &dir.join("report.html"),
-        &report::html(&plan, &result, &summary),
-    )?;
+    let html = report::html(&plan, &result, &summary).replace(
+        "</body>",
+        &(report::evaluation_html(&evaluation) + "</body>"),
+    );
+    super::write_file(&dir.join("report.html"), &html)?;
     let mut text = format!(
         "{}: {} — {} of {} legs driven, {:.1} % of the plate scanned, {} of {} gauges, {} indication sample(s), {} of {} frames refused; {:.0} s of mission in {:.1} s ({}× real time).",
         m.name,
@@ -139,6 +145,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             t.cross_track_error_mm.mean, t.cross_track_error_mm.sd, t.cross_track_error_mm.mean_abs, t.edge_estimate_error_mm.rmse, t.skew_error_deg.rmse
         ));
     }
+    text.push_str(&format!(" {}.", evaluation.verdict));
     text.push_str(&format!(" Report: {}", dir.join("report.html").display()));
     super::out(&text)?;
     if result.stop.kind == "completed" {

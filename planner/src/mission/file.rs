@@ -35,6 +35,51 @@ pub struct MissionFile {
     pub start: StartFile,
     /// The simulated world, used by the `sim` back ends (ignored on hardware).
     pub simulation: Option<SimulationFile>,
+    /// What the plate must meet, and how indications are counted.
+    pub acceptance: Option<AcceptanceFile>,
+}
+
+/// The requirement a run is evaluated against.
+#[derive(Debug, Clone, Default, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct AcceptanceFile {
+    /// `en10160` (default for the en10160 pattern), `a578` (default for the astm patterns) or
+    /// `a435`; receipt-grid defaults to en10160.
+    pub standard: Option<AcceptanceStandard>,
+    /// EN 10160: the classes required, body/edge, e.g. `S2/E3` (default `S1/E1`).
+    pub class: Option<String>,
+    /// A578: acceptance level `A`, `B` (default) or `C`.
+    pub level: Option<String>,
+    /// Back-wall loss counted as complete, percent (default 95).
+    pub complete_loss_percent: Option<f64>,
+    /// EN 10160 window counting: `centroid` (default) or `overlap`.
+    pub counting: Option<CountingFile>,
+    /// Gauge readings may lie this far below nominal, mm (default 0.3).
+    pub thickness_minus_mm: Option<f64>,
+    /// Gauge readings may lie this far above nominal, mm (default 1.0).
+    pub thickness_plus_mm: Option<f64>,
+}
+
+/// Standards a run can be evaluated against.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, JsonSchema, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AcceptanceStandard {
+    /// EN 10160 classes.
+    En10160,
+    /// ASTM A578 levels.
+    A578,
+    /// ASTM A435.
+    A435,
+}
+
+/// Window counting for EN 10160.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, JsonSchema, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CountingFile {
+    /// By centre.
+    Centroid,
+    /// By any overlap.
+    Overlap,
 }
 
 /// The simulated world the `sim`, `sim-ut` and `sim` camera back ends share.

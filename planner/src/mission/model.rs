@@ -38,6 +38,9 @@ pub struct Mission {
     pub start: Start,
     /// The simulated world.
     pub simulation: Simulation,
+    /// What the plate must meet.
+    #[serde(skip)]
+    pub acceptance: crate::results::Criteria,
 }
 
 /// The simulated world, SI units.

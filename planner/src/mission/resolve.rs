@@ -20,6 +20,16 @@ pub fn resolve(raw: &MissionFile, stem: &str, c: &mut Checker<'_>) -> Option<Mis
     let safety = safety(raw.safety.clone().unwrap_or_default(), c);
     let start = start(&raw.start, c);
     let simulation = simulation(raw.simulation.clone().unwrap_or_default(), &plate, c);
+    let acceptance = match crate::results::criteria(
+        &raw.acceptance.clone().unwrap_or_default(),
+        &pattern.pattern,
+    ) {
+        Ok(a) => Some(a),
+        Err(e) => {
+            c.fail(&format!("acceptance.{}", e.field), Some(e.value), e.message);
+            None
+        }
+    };
     if !c.is_clean() {
         return None;
     }
@@ -37,6 +47,7 @@ pub fn resolve(raw: &MissionFile, stem: &str, c: &mut Checker<'_>) -> Option<Mis
         safety,
         start,
         simulation,
+        acceptance: acceptance?,
     };
     cross_checks(&mission, c);
     c.is_clean().then_some(mission)

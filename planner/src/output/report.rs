@@ -297,3 +297,77 @@ pub fn html(plan: &Plan, run: &RunResult, summary: &Value) -> String {
         speed = s["speed_up"],
     )
 }
+
+/// The evaluation's section of `report.html`: verdict, rules applied with their confidence,
+/// classes met, and the sized indications.
+pub fn evaluation_html(e: &crate::results::Evaluation) -> String {
+    let mut s = String::new();
+    let bg = if e.meets { "#c8e6c9" } else { "#ffcdd2" };
+    let _ = write!(
+        s,
+        "<h2>Evaluation against {}</h2><p class=\"stop\" style=\"background:{bg}\">{}</p>",
+        esc(&e.required),
+        esc(&e.verdict)
+    );
+    if let Some(r) = &e.en10160 {
+        let _ = write!(
+            s,
+            "<table><tr><th>Highest body class met</th><td>{}</td></tr><tr><th>Highest edge class met</th><td>{}</td></tr>",
+            r.body_class.unwrap_or("below S0"),
+            r.edge_class.unwrap_or("below E0")
+        );
+        if let Some(q) = r.worst_square {
+            let _ = write!(
+                s,
+                "<tr><th>Most populated 1 m square</th><td>{} counted at ({:.0}, {:.0}) mm</td></tr>",
+                q.count,
+                q.x * 1e3,
+                q.y * 1e3
+            );
+        }
+        for (c, why) in r.body_failures.iter().chain(&r.edge_failures) {
+            let _ = write!(s, "<tr><th>{c} not met</th><td>{}</td></tr>", esc(why));
+        }
+        s.push_str("</table>");
+    }
+    if let Some(a) = &e.astm {
+        let _ = write!(s, "<p>Acceptance circle {:.0} mm.</p><ul>", a.circle_mm);
+        for f in &a.findings {
+            let _ = write!(s, "<li>{}</li>", esc(f));
+        }
+        s.push_str("</ul>");
+    }
+    s.push_str("<table><tr><th>rule</th><th>source</th><th>statement</th><th>confidence</th></tr>");
+    for r in &e.rules {
+        let _ = write!(
+            s,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:?}</td></tr>",
+            r.id,
+            esc(r.source),
+            esc(r.statement),
+            r.confidence
+        );
+    }
+    s.push_str("</table><table><tr><th>id</th><th>X mm</th><th>Y mm</th><th>size mm</th><th>area mm²</th><th>depth mm</th><th>back-wall loss %</th><th>zone</th></tr>");
+    for i in &e.indications {
+        let _ = write!(
+            s,
+            "<tr><td>{}</td><td>{:.0}</td><td>{:.0}</td><td>{:.0} × {:.0}</td><td>{:.0}</td><td>{}</td><td>{:.0}{}</td><td>{}</td></tr>",
+            i.id,
+            i.x * 1e3,
+            i.y * 1e3,
+            i.extent_x * 1e3,
+            i.extent_y * 1e3,
+            i.area * 1e6,
+            i.depth.map_or("-".into(), |d| format!("{:.1}", d * 1e3)),
+            i.back_wall_loss_percent,
+            if i.complete_loss { " (complete)" } else { "" },
+            match i.zone {
+                crate::pattern::Zone::Body => "body".to_string(),
+                crate::pattern::Zone::Edge(e) => format!("{e} edge band"),
+            }
+        );
+    }
+    s.push_str("</table>");
+    s
+}

@@ -1,0 +1,334 @@
+//! Inspection results: the run's scan samples grouped into sized indications
+//! ([`indications`]), evaluated against the required standard ([`acceptance`], with every rule
+//! as data with its source and confidence in [`rules`]), and the thickness gauges summarised.
+//! A verdict that rests on a rule not verified against the standard's text says so.
+
+pub mod acceptance;
+pub mod indications;
+pub mod rules;
+pub mod run_folder;
+
+use crate::mission::file::{AcceptanceFile, AcceptanceStandard, CountingFile};
+use crate::mission::model::{Mission, Pattern};
+use acceptance::{AstmLevel, Counting};
+use indications::{Indication, Sample, Sizing};
+use planner_sdk::math::Real;
+use serde::Serialize;
+
+/// What the plate must meet.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Requirement {
+    /// EN 10160 body and edge classes.
+    En10160 {
+        /// Body class required.
+        body: String,
+        /// Edge class required.
+        edge: String,
+        /// Window counting.
+        counting: Counting,
+    },
+    /// An ASTM level.
+    Astm(AstmLevel),
+}
+
+/// The requirement and thresholds, resolved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Criteria {
+    /// What must be met.
+    pub requirement: Requirement,
+    /// Back-wall loss counted as complete, fraction.
+    pub complete_loss: Real,
+    /// Gauge tolerance below and above nominal, m.
+    pub tolerance: (Real, Real),
+}
+
+/// Why the acceptance settings cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("acceptance.{field} = {value}: {message}")]
+pub struct CriteriaError {
+    /// The field.
+    pub field: &'static str,
+    /// The bad value.
+    pub value: String,
+    /// What is allowed.
+    pub message: String,
+}
+
+/// Resolves the mission's `acceptance` settings (defaults by pattern).
+pub fn criteria(a: &AcceptanceFile, pattern: &Pattern) -> Result<Criteria, CriteriaError> {
+    let standard = a.standard.unwrap_or(match pattern {
+        Pattern::AstmA435Grid { .. }
+        | Pattern::AstmA435Transverse { .. }
+        | Pattern::AstmA435Longitudinal { .. } => AcceptanceStandard::A578,
+        _ => AcceptanceStandard::En10160,
+    });
+    let requirement = match standard {
+        AcceptanceStandard::En10160 => {
+            let class = a.class.clone().unwrap_or_else(|| "S1/E1".into());
+            let (body, edge) = class.split_once('/').unwrap_or((class.as_str(), "E0"));
+            let known_body = rules::EN10160_BODY.iter().any(|c| c.name == body);
+            let known_edge = rules::EN10160_EDGE.iter().any(|c| c.name == edge);
+            if !known_body || !known_edge {
+                return Err(CriteriaError {
+                    field: "class",
+                    value: class.clone(),
+                    message: "must be a body class S0–S3 and an edge class E0–E4, e.g. S2/E3"
+                        .into(),
+                });
+            }
+            Requirement::En10160 {
+                body: body.into(),
+                edge: edge.into(),
+                counting: match a.counting {
+                    Some(CountingFile::Overlap) => Counting::Overlap,
+                    _ => Counting::Centroid,
+                },
+            }
+        }
+        AcceptanceStandard::A578 => Requirement::Astm(match a.level.as_deref().unwrap_or("B") {
+            "A" => AstmLevel::A578A,
+            "B" => AstmLevel::A578B,
+            "C" => AstmLevel::A578C,
+            other => {
+                return Err(CriteriaError {
+                    field: "level",
+                    value: other.into(),
+                    message: "must be A, B or C".into(),
+                });
+            }
+        }),
+        AcceptanceStandard::A435 => Requirement::Astm(AstmLevel::A435),
+    };
+    let pct = a.complete_loss_percent.unwrap_or(95.0);
+    if !(pct.is_finite() && pct > 0.0 && pct <= 100.0) {
+        return Err(CriteriaError {
+            field: "complete_loss_percent",
+            value: pct.to_string(),
+            message: "must lie in (0, 100]".into(),
+        });
+    }
+    let minus = a.thickness_minus_mm.unwrap_or(0.3);
+    let plus = a.thickness_plus_mm.unwrap_or(1.0);
+    for (field, v) in [("thickness_minus_mm", minus), ("thickness_plus_mm", plus)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(CriteriaError {
+                field,
+                value: v.to_string(),
+                message: "must be zero or a positive number of mm".into(),
+            });
+        }
+    }
+    Ok(Criteria {
+        requirement,
+        complete_loss: pct / 100.0,
+        tolerance: (minus / 1000.0, plus / 1000.0),
+    })
+}
+
+/// One gauge reading for the summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Reading {
+    /// Gauge label.
+    pub id: String,
+    /// Plate X, m.
+    pub x: Real,
+    /// Plate Y, m.
+    pub y: Real,
+    /// Thickness, m.
+    pub thickness: Real,
+}
+
+/// Thickness summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Thickness {
+    /// Least reading, mm, and where (plate mm).
+    pub min_mm: Real,
+    /// Where the least reading is, plate X and Y, mm.
+    pub min_at_mm: (Real, Real),
+    /// Mean, mm.
+    pub mean_mm: Real,
+    /// Readings outside the tolerance: id and value, mm.
+    pub out_of_tolerance: Vec<(String, Real)>,
+}
+
+/// The evaluation of a run.
+#[derive(Debug, Clone, Serialize)]
+pub struct Evaluation {
+    /// The sized indications.
+    pub indications: Vec<Indication>,
+    /// EN 10160 classes, when that standard is required.
+    pub en10160: Option<acceptance::En10160>,
+    /// The ASTM result, when an ASTM level is required.
+    pub astm: Option<acceptance::Astm>,
+    /// What was required, e.g. `EN 10160 S2/E3` or `ASTM A578 level B`.
+    pub required: String,
+    /// Whether the plate meets it.
+    pub meets: bool,
+    /// The verdict in words, with the rules' confidence.
+    pub verdict: String,
+    /// The rules applied.
+    pub rules: Vec<&'static rules::Rule>,
+    /// Gauges.
+    pub thickness: Option<Thickness>,
+}
+
+/// Evaluates a run's samples and gauges against `criteria` for the mission's plate.
+pub fn evaluate(
+    m: &Mission,
+    criteria: &Criteria,
+    samples: &[Sample],
+    spacing: Real,
+    gauges: &[Reading],
+) -> Evaluation {
+    let sizing = Sizing {
+        footprint: m.probe.footprint_width,
+        spacing,
+        complete_loss: criteria.complete_loss,
+        plate: (m.plate.length, m.plate.width, m.pattern.edge_band),
+    };
+    let indications = indications::group(samples, &sizing);
+    let (mut en, mut astm_result) = (None, None);
+    let mut applied: Vec<&'static rules::Rule> = Vec::new();
+    let (required, meets) = match &criteria.requirement {
+        Requirement::En10160 {
+            body,
+            edge,
+            counting,
+        } => {
+            let r = acceptance::en10160(&indications, m.plate.length, m.plate.width, *counting);
+            let rank_b = |c: Option<&str>| {
+                c.and_then(|c| rules::EN10160_BODY.iter().position(|k| k.name == c))
+            };
+            let rank_e = |c: Option<&str>| {
+                c.and_then(|c| rules::EN10160_EDGE.iter().position(|k| k.name == c))
+            };
+            let ok = rank_b(r.body_class) >= rank_b(Some(body))
+                && rank_b(r.body_class).is_some()
+                && rank_e(r.edge_class) >= rank_e(Some(edge))
+                && rank_e(r.edge_class).is_some();
+            applied.extend(rules::rule("en10160-body"));
+            applied.extend(rules::rule("en10160-edge"));
+            en = Some(r);
+            (format!("EN 10160 {body}/{edge}"), ok)
+        }
+        Requirement::Astm(level) => {
+            let r = acceptance::astm(&indications, *level, m.plate.thickness);
+            applied.extend(rules::rule(level.rule_id()));
+            let ok = r.accepted;
+            astm_result = Some(r);
+            let name = match level {
+                AstmLevel::A578A => "ASTM A578 level A",
+                AstmLevel::A578B => "ASTM A578 level B",
+                AstmLevel::A578C => "ASTM A578 level C",
+                AstmLevel::A435 => "ASTM A435",
+            };
+            (name.to_string(), ok)
+        }
+    };
+    let unverified = applied
+        .iter()
+        .any(|r| r.confidence != rules::Confidence::Verified);
+    let met = match &en {
+        Some(r) => format!(
+            "highest classes met: body {}, edge {}",
+            r.body_class.unwrap_or("below S0"),
+            r.edge_class.unwrap_or("below E0")
+        ),
+        None => String::new(),
+    };
+    let verdict = format!(
+        "{} {required}{}{}",
+        if meets { "Meets" } else { "Does not meet" },
+        if met.is_empty() {
+            String::new()
+        } else {
+            format!(" ({met})")
+        },
+        if unverified {
+            "; indicative only: the rules applied are recalled, not verified against the standard's text, so this is not a certification"
+        } else {
+            ""
+        }
+    );
+    let thickness = (!gauges.is_empty()).then(|| {
+        let min = gauges
+            .iter()
+            .min_by(|a, b| a.thickness.total_cmp(&b.thickness))
+            .expect("not empty");
+        let nominal = m.plate.thickness;
+        Thickness {
+            min_mm: min.thickness * 1e3,
+            min_at_mm: (min.x * 1e3, min.y * 1e3),
+            mean_mm: gauges.iter().map(|g| g.thickness).sum::<Real>() / gauges.len() as Real * 1e3,
+            out_of_tolerance: gauges
+                .iter()
+                .filter(|g| {
+                    g.thickness < nominal - criteria.tolerance.0 - 1e-12
+                        || g.thickness > nominal + criteria.tolerance.1 + 1e-12
+                })
+                .map(|g| (g.id.clone(), g.thickness * 1e3))
+                .collect(),
+        }
+    });
+    Evaluation {
+        indications,
+        en10160: en,
+        astm: astm_result,
+        required,
+        meets,
+        verdict,
+        rules: applied,
+        thickness,
+    }
+}
+
+/// The evaluation as JSON (`evaluation.json`): millimetres, mm², percent.
+pub fn to_json(e: &Evaluation) -> serde_json::Value {
+    use serde_json::json;
+    let r1 = |v: Real| (v * 10.0).round() / 10.0;
+    json!({
+        "format": "planner-evaluation/1",
+        "required": e.required,
+        "meets": e.meets,
+        "verdict": e.verdict,
+        "indications": e.indications.iter().map(|i| json!({
+            "id": i.id,
+            "x_mm": r1(i.x * 1e3), "y_mm": r1(i.y * 1e3),
+            "extent_x_mm": r1(i.extent_x * 1e3), "extent_y_mm": r1(i.extent_y * 1e3),
+            "area_mm2": r1(i.area * 1e6),
+            "depth_mm": i.depth.map(|d| r1(d * 1e3)),
+            "amplitude_percent": r1(i.amplitude * 100.0),
+            "back_wall_loss_percent": r1(i.back_wall_loss_percent),
+            "complete_loss": i.complete_loss,
+            "zone": match i.zone { crate::pattern::Zone::Body => "body".to_string(), crate::pattern::Zone::Edge(e) => format!("edge-{e}") },
+            "samples": i.samples,
+        })).collect::<Vec<_>>(),
+        "en10160": e.en10160.as_ref().map(|r| json!({
+            "body_class_met": r.body_class,
+            "edge_class_met": r.edge_class,
+            "worst_square": r.worst_square.map(|s| json!({"x_mm": r1(s.x * 1e3), "y_mm": r1(s.y * 1e3), "count": s.count})),
+            "body_failures": r.body_failures.iter().map(|(c, w)| json!({"class": c, "why": w})).collect::<Vec<_>>(),
+            "edge_failures": r.edge_failures.iter().map(|(c, w)| json!({"class": c, "why": w})).collect::<Vec<_>>(),
+        })),
+        "astm": e.astm.as_ref().map(|a| json!({"level": a.level, "circle_mm": r1(a.circle_mm), "accepted": a.accepted, "findings": a.findings})),
+        "rules": e.rules,
+        "thickness": e.thickness.as_ref().map(|t| json!({
+            "min_mm": (t.min_mm * 1000.0).round() / 1000.0,
+            "min_at_mm": [r1(t.min_at_mm.0), r1(t.min_at_mm.1)],
+            "mean_mm": (t.mean_mm * 1000.0).round() / 1000.0,
+            "out_of_tolerance": t.out_of_tolerance.iter().map(|(id, v)| json!({"id": id, "thickness_mm": v})).collect::<Vec<_>>(),
+        })),
+    })
+}
+
+/// Evaluates the records in a run folder.
+pub fn evaluate_folder(
+    m: &Mission,
+    criteria: &Criteria,
+    dir: &std::path::Path,
+) -> Result<Evaluation, run_folder::RecordError> {
+    let samples = run_folder::samples(&dir.join("scans.csv"))?;
+    let gauges = run_folder::gauges(&dir.join("gauges.csv"))?;
+    let spacing = m.control.set_speed / m.control.rate_hz;
+    Ok(evaluate(m, criteria, &samples, spacing, &gauges))
+}
