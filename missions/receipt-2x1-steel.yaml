@@ -67,6 +67,30 @@ start:
   offset_mm: 200
   distance_to_edge_ahead_mm: 1400
 
+# What the plate must meet (the evaluation is indicative: the standards' figures are recalled).
+acceptance:
+  standard: en10160
+  class: S1/E1
+  complete_loss_percent: 95
+  thickness_minus_mm: 0.3
+  thickness_plus_mm: 1.0
+
+# The report's header.
+report:
+  report_id: RI-2024-0117
+  site: Barrow yard, bay 3
+  customer: Hull programme
+  standard_edition: EN 10160:1999
+  procedure: UT-RI-07 rev C
+  probe_type: twin-crystal
+  probe_frequency_mhz: 5
+  probe_size_mm: 10
+  couplant: water
+  operator: A. Inspector
+  certification_scheme: PCN
+  certification_level: "2"
+  certification_number: "123456"
+
 # The simulated world `planner run` drives in (ignored on hardware): steel at 240 lux, the
 # camera 0.5° steeper and 0.3° rolled against its nominal mount, a 1 % motor mismatch, and two
 # flaws under the scan lines for the probe to find.

@@ -52,8 +52,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
         m.acceptance.clone()
     };
     let e = results::evaluate_folder(&m, &criteria, &a.run)?;
-    let json = serde_json::to_string_pretty(&results::to_json(&e))? + "\n";
-    super::write_file(&a.run.join("evaluation.json"), &json)?;
+    let plan = planner::plan(&m);
+    let (_, iso) = super::run::utc_now();
+    results::write_files(&plan, &criteria, &e, &a.run, &iso)
+        .with_context(|| format!("cannot write the evaluation into {}", a.run.display()))?;
     super::out(&format!("{}: {}", a.run.display(), e.verdict))?;
     for i in &e.indications {
         super::out(&format!(

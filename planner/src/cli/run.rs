@@ -109,10 +109,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
     );
     bar.finish_and_clear();
     let evaluation = planner::results::evaluate_folder(&m, &m.acceptance, &dir)?;
-    super::write_file(
-        &dir.join("evaluation.json"),
-        &(serde_json::to_string_pretty(&planner::results::to_json(&evaluation))? + "\n"),
-    )?;
+    planner::results::write_files(&plan, &m.acceptance, &evaluation, &dir, &iso)
+        .with_context(|| format!("cannot write the evaluation into {}", dir.display()))?;
     let summary = report::summary(&plan, &result, &iso);
     super::write_file(
         &dir.join("summary.json"),

@@ -595,15 +595,18 @@ impl Runner<'_> {
                         ));
                     }
                 };
+                let true_probe = self.b.truth.as_ref().map(|t| self.probe_point(&t.pose()));
                 let row = format!(
-                    "{:.2},{n},{},{:.1},{:.1},{:.1},{},{}",
+                    "{:.2},{n},{},{:.1},{:.1},{:.1},{},{},{},{}",
                     self.t,
                     leg.line.map_or(0, |l| l + 1),
                     probe_at.x * 1e3,
                     probe_at.y * 1e3,
                     s.back_wall * 100.0,
                     cell(s.indication.map(|i| i.depth * 1e3), 2),
-                    cell(s.indication.map(|i| i.amplitude * 100.0), 1)
+                    cell(s.indication.map(|i| i.amplitude * 100.0), 1),
+                    cell(true_probe.map(|p| p.x * 1e3), 1),
+                    cell(true_probe.map(|p| p.y * 1e3), 1)
                 );
                 self.record(|r| r.scan(&row))?;
                 if let Some(i) = s.indication {

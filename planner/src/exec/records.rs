@@ -13,8 +13,7 @@ true_x_mm,true_y_mm,true_heading_deg,true_edge_mm,true_skew_deg,true_clearance_m
 pub const GAUGES_HEADER: &str =
     "id,x_mm,y_mm,thickness_mm,time_s,leg,planned_x_mm,planned_y_mm,true_x_mm,true_y_mm";
 /// Header of `scans.csv`.
-pub const SCANS_HEADER: &str =
-    "time_s,leg,line,x_mm,y_mm,back_wall_percent,indication_depth_mm,indication_amplitude_percent";
+pub const SCANS_HEADER: &str = "time_s,leg,line,x_mm,y_mm,back_wall_percent,indication_depth_mm,indication_amplitude_percent,true_x_mm,true_y_mm";
 
 /// The open record files of a run.
 pub struct Recorder {

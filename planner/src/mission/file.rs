@@ -37,6 +37,46 @@ pub struct MissionFile {
     pub simulation: Option<SimulationFile>,
     /// What the plate must meet, and how indications are counted.
     pub acceptance: Option<AcceptanceFile>,
+    /// The report's header: who, where, to what, with what. Every field optional.
+    pub report: Option<ReportFile>,
+}
+
+/// The report header an inspector signs.
+#[derive(Debug, Clone, Default, Deserialize, JsonSchema, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReportFile {
+    /// Report number.
+    pub report_id: Option<String>,
+    /// Site or yard.
+    pub site: Option<String>,
+    /// Customer.
+    pub customer: Option<String>,
+    /// Purchase order.
+    pub purchase_order: Option<String>,
+    /// UT standard with edition, e.g. "EN 10160:1999".
+    pub standard_edition: Option<String>,
+    /// Procedure identifier.
+    pub procedure: Option<String>,
+    /// Mill certificate number.
+    pub certificate_number: Option<String>,
+    /// Rolling direction relative to the plate frame, e.g. "along X".
+    pub rolling_direction: Option<String>,
+    /// Probe type, e.g. "twin-crystal".
+    pub probe_type: Option<String>,
+    /// Probe frequency, MHz.
+    pub probe_frequency_mhz: Option<f64>,
+    /// Probe size, mm.
+    pub probe_size_mm: Option<f64>,
+    /// Couplant.
+    pub couplant: Option<String>,
+    /// Operator's name.
+    pub operator: Option<String>,
+    /// Operator's certification scheme, e.g. "PCN" or "ISO 9712".
+    pub certification_scheme: Option<String>,
+    /// Operator's certification level.
+    pub certification_level: Option<String>,
+    /// Operator's certificate number.
+    pub certification_number: Option<String>,
 }
 
 /// The requirement a run is evaluated against.

@@ -41,6 +41,8 @@ pub struct Mission {
     /// What the plate must meet.
     #[serde(skip)]
     pub acceptance: crate::results::Criteria,
+    /// The report's header.
+    pub report: super::file::ReportFile,
 }
 
 /// The simulated world, SI units.

@@ -243,7 +243,7 @@ pub fn html(plan: &Plan, run: &RunResult, summary: &Value) -> String {
          body{{font-family:sans-serif;margin:24px;color:#263238}} table{{border-collapse:collapse;margin:12px 0}}\
          td,th{{border:1px solid #cfd8dc;padding:3px 8px;text-align:left}} th{{background:#eceff1}}\
          .stop{{padding:8px;border-radius:4px;background:{stop_bg}}}</style></head><body>\
-         <h1>{title}</h1>\
+         <h1>{title}</h1>{header}\
          <p class=\"stop\"><b>{stop_kind}</b>: {stop_msg}</p>\
          <table><tr><th>Plate</th><td>{plate} — {l:.0} × {w:.0} × {t} mm {material}{grade}{heat}</td></tr>\
          <tr><th>Pattern</th><td>{preset}</td></tr>\
@@ -257,6 +257,7 @@ pub fn html(plan: &Plan, run: &RunResult, summary: &Value) -> String {
          <h2>Indications</h2><table><tr><th>leg</th><th>X mm</th><th>Y mm</th><th>depth mm</th><th>amplitude %</th><th>back wall %</th></tr>{ind}</table>\
          </body></html>\n",
         title = esc(&format!("Run of {} — plate {}", m.name, m.plate.id)),
+        header = header_html(m),
         stop_bg = if run.stop.kind == "completed" {
             "#c8e6c9"
         } else {
@@ -370,4 +371,29 @@ pub fn evaluation_html(e: &crate::results::Evaluation) -> String {
     }
     s.push_str("</table>");
     s
+}
+
+/// The header fields the mission gives (report id, site, customer, procedure, probe, operator…).
+fn header_html(m: &crate::mission::Mission) -> String {
+    let v = serde_json::to_value(&m.report).unwrap_or(Value::Null);
+    let Some(o) = v.as_object() else {
+        return String::new();
+    };
+    let rows: Vec<String> = o
+        .iter()
+        .filter(|(_, v)| !v.is_null())
+        .map(|(k, v)| {
+            let text = v.as_str().map_or_else(|| v.to_string(), str::to_string);
+            format!(
+                "<tr><th>{}</th><td>{}</td></tr>",
+                esc(&k.replace('_', " ")),
+                esc(&text)
+            )
+        })
+        .collect();
+    if rows.is_empty() {
+        String::new()
+    } else {
+        format!("<table>{}</table>", rows.join(""))
+    }
 }

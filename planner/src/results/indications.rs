@@ -24,6 +24,8 @@ pub struct Sample {
     pub echo: Option<(Real, Real)>,
     /// The leg it was taken on.
     pub leg: usize,
+    /// Where the probe truly was (simulation), plate m.
+    pub truth: Option<(Real, Real)>,
 }
 
 /// A sized indication.
@@ -223,6 +225,7 @@ mod tests {
                 back_wall: 0.1,
                 echo: Some((0.006, if i == 0 || i == 10 { 0.3 } else { 0.9 })),
                 leg: 3,
+                truth: None,
             })
             .collect();
         let g = group(&s, &sizing());
@@ -248,6 +251,7 @@ mod tests {
                 back_wall: 0.02,
                 echo: None,
                 leg: 1,
+                truth: None,
             });
             s.push(Sample {
                 x: 1.5 + 0.004 * i as f64,
@@ -255,6 +259,7 @@ mod tests {
                 back_wall: 0.9,
                 echo: Some((0.004, 0.4)),
                 leg: 1,
+                truth: None,
             });
         }
         s.push(Sample {
@@ -263,6 +268,7 @@ mod tests {
             back_wall: 1.0,
             echo: None,
             leg: 1,
+            truth: None,
         });
         let g = group(&s, &sizing());
         assert_eq!(g.len(), 2);

@@ -4,6 +4,8 @@
 //! A verdict that rests on a rule not verified against the standard's text says so.
 
 pub mod acceptance;
+pub mod coverage;
+pub mod export;
 pub mod indications;
 pub mod rules;
 pub mod run_folder;
@@ -170,6 +172,68 @@ pub struct Evaluation {
     pub rules: Vec<&'static rules::Rule>,
     /// Gauges.
     pub thickness: Option<Thickness>,
+    /// Coverage per m² of body and per metre of edge band.
+    pub coverage: coverage::StandardCoverage,
+    /// Per indication (in order): `reject` (breaks the requirement on its own or in a pair),
+    /// `counted` (counted towards the class's density limit) or `record`.
+    pub dispositions: Vec<&'static str>,
+}
+
+/// What each indication means for the requirement.
+fn dispositions(
+    indications: &[Indication],
+    req: &Requirement,
+    thickness: Real,
+) -> Vec<&'static str> {
+    match req {
+        Requirement::En10160 { body, edge, .. } => {
+            let b = rules::EN10160_BODY.iter().find(|c| c.name == body);
+            let e = rules::EN10160_EDGE.iter().find(|c| c.name == edge);
+            indications
+                .iter()
+                .map(|i| match (i.zone, b, e) {
+                    (crate::pattern::Zone::Body, Some(c), _) => {
+                        let a = i.area * 1e6;
+                        if a > c.reject_above_mm2 {
+                            "reject"
+                        } else if a >= c.count_from_mm2 {
+                            "counted"
+                        } else {
+                            "record"
+                        }
+                    }
+                    (crate::pattern::Zone::Edge(_), _, Some(c)) => {
+                        let (len, a) = (i.length() * 1e3, i.area * 1e6);
+                        if len > c.max_length_mm || a > c.max_area_mm2 {
+                            "reject"
+                        } else if len >= c.count_from_mm {
+                            "counted"
+                        } else {
+                            "record"
+                        }
+                    }
+                    _ => "record",
+                })
+                .collect()
+        }
+        Requirement::Astm(level) => indications
+            .iter()
+            .map(|i| {
+                let alone = acceptance::astm(std::slice::from_ref(i), *level, thickness);
+                let in_pair = *level == AstmLevel::A578B
+                    && indications.iter().any(|j| {
+                        j.id != i.id
+                            && !acceptance::astm(&[i.clone(), j.clone()], *level, thickness)
+                                .accepted
+                    });
+                if !alone.accepted || in_pair {
+                    "reject"
+                } else {
+                    "record"
+                }
+            })
+            .collect(),
+    }
 }
 
 /// Evaluates a run's samples and gauges against `criteria` for the mission's plate.
@@ -270,7 +334,17 @@ pub fn evaluate(
                 .collect(),
         }
     });
+    let coverage = coverage::measure(
+        samples,
+        m.probe.footprint_width,
+        spacing,
+        criteria.complete_loss,
+        (m.plate.length, m.plate.width, m.pattern.edge_band),
+    );
+    let dispositions = dispositions(&indications, &criteria.requirement, m.plate.thickness);
     Evaluation {
+        dispositions,
+        coverage,
         indications,
         en10160: en,
         astm: astm_result,
@@ -302,6 +376,7 @@ pub fn to_json(e: &Evaluation) -> serde_json::Value {
             "complete_loss": i.complete_loss,
             "zone": match i.zone { crate::pattern::Zone::Body => "body".to_string(), crate::pattern::Zone::Edge(e) => format!("edge-{e}") },
             "samples": i.samples,
+            "disposition": e.dispositions.get(i.id - 1).copied().unwrap_or("record"),
         })).collect::<Vec<_>>(),
         "en10160": e.en10160.as_ref().map(|r| json!({
             "body_class_met": r.body_class,
@@ -312,6 +387,13 @@ pub fn to_json(e: &Evaluation) -> serde_json::Value {
         })),
         "astm": e.astm.as_ref().map(|a| json!({"level": a.level, "circle_mm": r1(a.circle_mm), "accepted": a.accepted, "findings": a.findings})),
         "rules": e.rules,
+        "coverage": {
+            "basis": e.coverage.basis,
+            "body_percent": (e.coverage.body * 1000.0).round() / 10.0,
+            "body_per_m2": e.coverage.body_cells.iter().map(|c| json!({"x_mm": r1(c.x * 1e3), "y_mm": r1(c.y * 1e3), "percent": (c.fraction * 1000.0).round() / 10.0})).collect::<Vec<_>>(),
+            "edge_bands_per_m": e.coverage.edge_metres.iter().map(|(edge, cells)| json!({"edge": edge.name(), "percent": cells.iter().map(|c| (c.fraction * 1000.0).round() / 10.0).collect::<Vec<_>>()})).collect::<Vec<_>>(),
+            "coupling_lost": {"samples": e.coverage.coupling_lost.len(), "at_mm": e.coverage.coupling_lost.iter().take(50).map(|(x, y)| [r1(x * 1e3), r1(y * 1e3)]).collect::<Vec<_>>()},
+        },
         "thickness": e.thickness.as_ref().map(|t| json!({
             "min_mm": (t.min_mm * 1000.0).round() / 1000.0,
             "min_at_mm": [r1(t.min_at_mm.0), r1(t.min_at_mm.1)],
@@ -331,4 +413,31 @@ pub fn evaluate_folder(
     let gauges = run_folder::gauges(&dir.join("gauges.csv"))?;
     let spacing = m.control.set_speed / m.control.rate_hz;
     Ok(evaluate(m, criteria, &samples, spacing, &gauges))
+}
+
+/// Writes the evaluation's files into a run folder: `evaluation.json`, `indications.csv`,
+/// `gauges-grid.csv` and `report.json`.
+pub fn write_files(
+    plan: &crate::plan::Plan,
+    criteria: &Criteria,
+    e: &Evaluation,
+    dir: &std::path::Path,
+    date_utc: &str,
+) -> std::io::Result<()> {
+    let readings = run_folder::gauges(&dir.join("gauges.csv")).unwrap_or_default();
+    std::fs::write(
+        dir.join("evaluation.json"),
+        serde_json::to_string_pretty(&to_json(e)).unwrap_or_default() + "\n",
+    )?;
+    std::fs::write(dir.join("indications.csv"), export::indications_csv(e))?;
+    std::fs::write(
+        dir.join("gauges-grid.csv"),
+        export::gauge_grid_csv(plan, &readings, criteria),
+    )?;
+    std::fs::write(
+        dir.join("report.json"),
+        serde_json::to_string_pretty(&export::report_json(&plan.mission, e, date_utc))
+            .unwrap_or_default()
+            + "\n",
+    )
 }

@@ -79,6 +79,13 @@ pub fn samples(path: &Path) -> Result<Vec<Sample>, RecordError> {
                 back_wall: number(path, line, &c[5], "back_wall_percent")? / 100.0,
                 echo,
                 leg: number(path, line, &c[1], "leg")? as usize,
+                truth: match (c.get(8), c.get(9)) {
+                    (Some(x), Some(y)) if !x.is_empty() && !y.is_empty() => Some((
+                        number(path, line, x, "true_x_mm")? / 1e3,
+                        number(path, line, y, "true_y_mm")? / 1e3,
+                    )),
+                    _ => None,
+                },
             })
         })
         .collect()
