@@ -229,3 +229,44 @@ fn the_e_stop_path_halts_the_run() {
             .contains("STOP (e-stop)")
     );
 }
+
+#[test]
+fn an_indication_gets_a_follow_up_scan_that_finds_its_boundary() {
+    // A578 §7.3 on the example plate: a 225 mm square rastered around the lamination at
+    // (1200, 500) mm once the planned legs are done.
+    let text = std::fs::read_to_string(root().join("missions/receipt-2x1-steel.yaml")).unwrap();
+    let text = text.replace(
+        "  complete_loss_percent: 95\n",
+        "  complete_loss_percent: 95\n  follow_up: true\n",
+    );
+    assert!(text.contains("follow_up: true"));
+    let m = std::env::temp_dir().join(format!("planner-run-{}-followup.yaml", std::process::id()));
+    std::fs::write(&m, text).unwrap();
+    let out = out_dir("followup");
+    let o = run(&m, &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(&out);
+    let inserted = s["follow_up_legs"]["inserted"].as_u64().unwrap();
+    assert!(inserted >= 6, "{inserted} follow-up legs");
+    assert_eq!(s["follow_up_legs"]["driven"], inserted);
+    let log = std::fs::read_to_string(out.join("log.txt")).unwrap();
+    assert!(log.contains("follow-up scan queued") && log.contains("(scan, follow-up)"));
+    // The boundary: crossed by several raster lines, the lamination's extent across the lines is
+    // now its diameter plus a footprint (40 + 30 mm), not one strip's 30 mm.
+    let e: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("evaluation.json")).unwrap())
+            .unwrap();
+    let lam = e["indications"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|i| i["complete_loss"] == true)
+        .unwrap();
+    let across = lam["extent_y_mm"].as_f64().unwrap();
+    assert!(across > 45.0 && across < 100.0, "{lam}");
+    assert!(
+        std::fs::read_to_string(out.join("report.html"))
+            .unwrap()
+            .contains("Follow-up scans")
+    );
+}

@@ -154,6 +154,7 @@ pub fn dynamic_test(mode: Mode, fusion: FusionMode, seed: u64, work: &Path) -> D
         gauges: Vec::new(),
         covered: None,
         flags: Vec::new(),
+        follow_up: false,
     }];
     let dir = work.join(format!("dynamic-{seed}-{mode:?}-{fusion:?}"));
     let mut rec = Recorder::create(&dir).expect("a scratch folder for the run's records");

@@ -54,6 +54,8 @@ pub struct PlannedLeg {
     pub covered: Option<(Real, Real)>,
     /// Why it cannot be driven; empty when it can.
     pub flags: Vec<Flag>,
+    /// A follow-up scan inserted during the run around an indication (A578 §7.3).
+    pub follow_up: bool,
 }
 
 impl PlannedLeg {
@@ -216,26 +218,13 @@ pub fn plan(m: &Mission) -> Plan {
     let g = Geometry::of(m);
     let layout = pattern::lay_out(m);
     let jobs = legs::jobs(m, &g, &layout);
-    let ring = Ring::new(m.plate.length, m.plate.width, g.ring);
-    let speed = m.control.set_speed;
-    let quarter = quarter_turn_time(m);
-    let start = (m.start.pose.point(), m.start.travel);
-    let end_of = |from: Option<(usize, usize)>| match from {
-        None => start,
-        Some((j, v)) => (jobs[j].variants[v].exit(), jobs[j].variants[v].travel),
-    };
-    let walk = |from: Option<(usize, usize)>, to: (usize, usize)| {
-        let (p, t) = end_of(from);
-        let q = &jobs[to.0].variants[to.1];
-        transit::walk(&ring, p, t, q.entry(), q.travel, quarter * speed)
-    };
-    let cost = |from: Option<(usize, usize)>, to: (usize, usize)| {
-        let w = walk(from, to);
-        w.length / speed + w.quarter_turns as Real * quarter
-    };
-    let counts: Vec<usize> = jobs.iter().map(|j| j.variants.len()).collect();
-    let seq = sequence::sequence(&counts, &cost);
-    let legs = build_legs(m, &g, &layout, &jobs, &seq.optimized, &walk);
+    let (legs, seq) = sequence_legs(
+        m,
+        &g,
+        &layout,
+        &jobs,
+        (m.start.pose.point(), m.start.travel),
+    );
     let strips = strips(m, &legs, &layout);
     let band = m.pattern.edge_band;
     let coverage = coverage::measure(&strips, m.plate.length, m.plate.width, band);
@@ -290,6 +279,95 @@ pub fn plan(m: &Mission) -> Plan {
     }
 }
 
+/// Orders `jobs` from `start` (a position and the direction the crawler faces) and builds
+/// their legs with the transits between them.
+fn sequence_legs(
+    m: &Mission,
+    g: &Geometry,
+    layout: &Layout,
+    jobs: &[Job],
+    start: (Point2, Travel),
+) -> (Vec<PlannedLeg>, sequence::Sequencing) {
+    let ring = Ring::new(m.plate.length, m.plate.width, g.ring);
+    let speed = m.control.set_speed;
+    let quarter = quarter_turn_time(m);
+    let end_of = |from: Option<(usize, usize)>| match from {
+        None => start,
+        Some((j, v)) => (jobs[j].variants[v].exit(), jobs[j].variants[v].travel),
+    };
+    let walk = |from: Option<(usize, usize)>, to: (usize, usize)| {
+        let (p, t) = end_of(from);
+        let q = &jobs[to.0].variants[to.1];
+        transit::walk(&ring, p, t, q.entry(), q.travel, quarter * speed)
+    };
+    let cost = |from: Option<(usize, usize)>, to: (usize, usize)| {
+        let w = walk(from, to);
+        w.length / speed + w.quarter_turns as Real * quarter
+    };
+    let counts: Vec<usize> = jobs.iter().map(|j| j.variants.len()).collect();
+    let seq = sequence::sequence(&counts, &cost);
+    let legs = build_legs(m, g, layout, jobs, &seq.optimized, &walk, start.1);
+    (legs, seq)
+}
+
+/// Follow-up scans around indications found during a run (ASTM A578 §7.3): with a grid
+/// pattern the grid squares next to each indication (a square two grid spacings wide centred
+/// on it), with parallel paths a 225 × 225 mm square centred on it; each rastered at the probe
+/// pitch by lines along X that drive ring to ring with the probe recording inside the square.
+/// Legs are numbered from `first`, sequenced from where the crawler is (`from`).
+pub fn follow_up(
+    plan: &Plan,
+    at: &[Point2],
+    from: (Point2, Travel),
+    first: usize,
+) -> Vec<PlannedLeg> {
+    let m = &plan.mission;
+    let side = match &m.pattern.pattern {
+        crate::mission::model::Pattern::AstmA435Grid { spacing, .. } => 2.0 * spacing,
+        _ => 0.225,
+    };
+    let w = m.probe.footprint_width;
+    let half = w / 2.0;
+    let mut lines = Vec::new();
+    for p in at {
+        let (x0, x1) = (
+            (p.x - side / 2.0).max(half),
+            (p.x + side / 2.0).min(m.plate.length - half),
+        );
+        let (y0, y1) = (
+            (p.y - side / 2.0).max(half),
+            (p.y + side / 2.0).min(m.plate.width - half),
+        );
+        let mut y = y0;
+        while y <= y1 + 1e-9 {
+            lines.push(pattern::ScanLine {
+                id: lines.len(),
+                axis: Axis::X,
+                position: y,
+                from: x0,
+                to: x1,
+                zone: Zone::Body,
+            });
+            y += w;
+        }
+    }
+    let layout = Layout {
+        lines,
+        gauges: Vec::new(),
+    };
+    let g = plan.geometry;
+    let jobs = legs::jobs(m, &g, &layout);
+    let (mut legs, _) = sequence_legs(m, &g, &layout, &jobs, from);
+    // Lines a crawler cannot drive are left out: the follow-up is best effort around the flaw.
+    legs.retain(|l| l.flags.is_empty());
+    for (k, l) in legs.iter_mut().enumerate() {
+        l.number = first + k;
+        l.follow_up = true;
+        l.line = None;
+    }
+    legs
+}
+
 fn build_legs(
     m: &Mission,
     g: &Geometry,
@@ -297,10 +375,11 @@ fn build_legs(
     jobs: &[Job],
     tour: &Tour,
     walk: &dyn Fn(Option<Leg>, Leg) -> transit::Walk,
+    start_heading: Travel,
 ) -> Vec<PlannedLeg> {
     let speed = m.control.set_speed;
     let mut out: Vec<PlannedLeg> = Vec::new();
-    let mut heading = m.start.travel;
+    let mut heading = start_heading;
     let mut prev = None;
     let push = |out: &mut Vec<PlannedLeg>, mut leg: PlannedLeg, heading: &mut Travel| {
         let turn = turn_deg(*heading, leg.travel);
@@ -356,6 +435,7 @@ fn build_legs(
                 gauges: Vec::new(),
                 covered: None,
                 flags: flag.into_iter().collect(),
+                follow_up: false,
             };
             push(&mut out, leg, &mut heading);
         }
@@ -378,6 +458,7 @@ fn build_legs(
             covered: (job.kind == LegKind::Scan && var.covered.1 > var.covered.0)
                 .then_some(var.covered),
             flags: var.flags.clone(),
+            follow_up: false,
         };
         push(&mut out, leg, &mut heading);
         prev = Some((j, v));

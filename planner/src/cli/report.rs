@@ -46,6 +46,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             counting: None,
             thickness_minus_mm: Some(m.acceptance.tolerance.0 * 1e3),
             thickness_plus_mm: Some(m.acceptance.tolerance.1 * 1e3),
+            follow_up: Some(m.acceptance.follow_up),
         };
         results::criteria(&file, &m.pattern.pattern)?
     } else {

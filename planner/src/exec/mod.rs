@@ -131,6 +131,10 @@ pub struct RunResult {
     pub coverage: Real,
     /// Ground-truth figures (simulation).
     pub truth: Option<TruthFigures>,
+    /// Follow-up legs inserted during the run around indications.
+    pub follow_up_legs: Vec<PlannedLeg>,
+    /// Of which driven.
+    pub follow_up_done: usize,
 }
 
 /// Progress reported every tick.
@@ -281,6 +285,10 @@ struct Runner<'a> {
     min_clearance: Real,
     wall_start: Instant,
     time_left: Real,
+    /// Where indications were found on planned scan legs, for follow-up scans.
+    follow_up_at: Vec<Point2>,
+    /// The follow-up legs inserted.
+    follow_up_legs: Vec<PlannedLeg>,
 }
 
 type Halt = Stop;
@@ -584,7 +592,15 @@ impl Runner<'_> {
                 next_gauge += 1;
             }
             let probe_at = self.probe_point(&self.pose);
-            if leg.probe_on && !settling && !done {
+            let probe_along = if leg.travel.along_x() {
+                probe_at.x
+            } else {
+                probe_at.y
+            };
+            let in_window = leg
+                .covered
+                .is_none_or(|(a, b)| probe_along >= a - 1e-9 && probe_along <= b + 1e-9);
+            if leg.probe_on && !settling && !done && in_window {
                 let s = match self.b.probe.sample() {
                     Ok(s) => s,
                     Err(e) => {
@@ -609,6 +625,28 @@ impl Runner<'_> {
                     cell(true_probe.map(|p| p.y * 1e3), 1)
                 );
                 self.record(|r| r.scan(&row))?;
+                // Recordable (A578 §7.3): a complete loss of back reflection, or an echo of at
+                // least half the reference amplitude.
+                let flagged = s.indication.is_some_and(|i| i.amplitude >= 0.5)
+                    || s.back_wall <= 1.0 - self.plan.mission.acceptance.complete_loss;
+                if flagged
+                    && !leg.follow_up
+                    && self.plan.mission.acceptance.follow_up
+                    && !self
+                        .follow_up_at
+                        .iter()
+                        .any(|p| (p - probe_at).norm() < 0.225)
+                {
+                    let _ = self.rec.log(
+                        self.t,
+                        &format!(
+                            "indication at ({:.0}, {:.0}) mm: follow-up scan queued",
+                            probe_at.x * 1e3,
+                            probe_at.y * 1e3
+                        ),
+                    );
+                    self.follow_up_at.push(probe_at);
+                }
                 if let Some(i) = s.indication {
                     self.indications.push(IndicationSeen {
                         at: probe_at,
@@ -771,6 +809,8 @@ pub fn run(
         min_clearance: Real::INFINITY,
         wall_start: Instant::now(),
         time_left: plan.totals.duration,
+        follow_up_at: Vec::new(),
+        follow_up_legs: Vec::new(),
         b,
         rec,
         clock,
@@ -788,6 +828,7 @@ pub fn run(
     );
     let mut legs_done = 0;
     let mut scan_done = 0;
+    let mut follow_ups = 0;
     let outcome = (|| -> Result<(), Halt> {
         if let Err(e) = r.b.source.start() {
             return Err(r.halt("plugin-fault", format!("{}: {e}", r.b.source.name()), None));
@@ -808,21 +849,47 @@ pub fn run(
                 return Err(r.halt("drive-fault", format!("{}: {e}", r.b.drive.name()), None));
             }
         };
-        for leg in &plan.legs {
-            let _ = r.rec.log(
-                r.t,
-                &format!(
-                    "leg {} ({}) {}",
-                    leg.number,
-                    kind_name(leg.kind),
-                    leg.travel
-                ),
-            );
-            r.drive_leg(leg)?;
+        let mut queue: Vec<PlannedLeg> = plan.legs.clone();
+        let mut k = 0;
+        while k < queue.len() {
+            let leg = queue[k].clone();
+            let kind = if leg.follow_up {
+                "scan, follow-up"
+            } else {
+                kind_name(leg.kind)
+            };
+            let _ = r
+                .rec
+                .log(r.t, &format!("leg {} ({kind}) {}", leg.number, leg.travel));
+            r.drive_leg(&leg)?;
             r.time_left -= leg.duration;
             legs_done += 1;
-            if leg.kind == LegKind::Scan {
+            if leg.follow_up {
+                follow_ups += 1;
+            } else if leg.kind == LegKind::Scan {
                 scan_done += 1;
+            }
+            k += 1;
+            // The planned legs are done: scan around what was found before finishing.
+            if k == queue.len() && !r.follow_up_at.is_empty() {
+                let at = std::mem::take(&mut r.follow_up_at);
+                let extra = crate::plan::follow_up(
+                    plan,
+                    &at,
+                    (r.pose.point(), leg.travel),
+                    queue.len() + 1,
+                );
+                let _ = r.rec.log(
+                    r.t,
+                    &format!(
+                        "{} follow-up legs around {} indication(s)",
+                        extra.len(),
+                        at.len()
+                    ),
+                );
+                r.time_left += extra.iter().map(|l| l.duration).sum::<Real>();
+                r.follow_up_legs.extend(extra.iter().cloned());
+                queue.extend(extra);
             }
         }
         let _ = r.b.drive.stop();
@@ -899,5 +966,7 @@ pub fn run(
         refused_at: r.refused_at,
         coverage,
         truth,
+        follow_up_legs: r.follow_up_legs,
+        follow_up_done: follow_ups,
     }
 }

@@ -98,6 +98,9 @@ pub struct AcceptanceFile {
     pub thickness_minus_mm: Option<f64>,
     /// Gauge readings may lie this far above nominal, mm (default 1.0).
     pub thickness_plus_mm: Option<f64>,
+    /// Scan around each indication found, during the run (ASTM A578 §7.3; default: on for the
+    /// astm patterns, off otherwise).
+    pub follow_up: Option<bool>,
 }
 
 /// Standards a run can be evaluated against.

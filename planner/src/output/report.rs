@@ -40,6 +40,7 @@ pub fn summary(plan: &Plan, run: &RunResult, started_utc: &str) -> Value {
         "legs_total": run.legs_total,
         "scan_legs_done": run.scan_legs_done,
         "scan_legs_total": plan.totals.scan_legs,
+        "follow_up_legs": {"inserted": run.follow_up_legs.len(), "driven": run.follow_up_done},
         "coverage": {
             "planned_percent": r3(plan.coverage.plate * 100.0),
             "achieved_percent": r3(run.coverage * 100.0),
@@ -251,6 +252,7 @@ pub fn html(plan: &Plan, run: &RunResult, summary: &Value) -> String {
          <tr><th>Coverage</th><td>{cov_a} % achieved of {cov_p} % planned</td></tr>\
          <tr><th>Gauges</th><td>{g_taken} of {g_planned} taken</td></tr>\
          <tr><th>Indications</th><td>{n_ind}</td></tr>\
+         <tr><th>Follow-up scans (A578 §7.3)</th><td>{fu_done} of {fu} legs driven around indications</td></tr>\
          <tr><th>Frames</th><td>{frames} localized, {refused} refused</td></tr>\
          <tr><th>Run time</th><td>{run_t} s ({speed}× real time)</td></tr>{truth}</table>\
          {svg}<h2>Gauges</h2><table><tr><th>id</th><th>planned X mm</th><th>planned Y mm</th><th>X mm</th><th>Y mm</th><th>thickness mm</th><th>time s</th></tr>{rows}</table>\
@@ -292,6 +294,8 @@ pub fn html(plan: &Plan, run: &RunResult, summary: &Value) -> String {
         g_taken = run.gauges.len(),
         g_planned = plan.layout.gauges.len(),
         n_ind = run.indications.len(),
+        fu = run.follow_up_legs.len(),
+        fu_done = run.follow_up_done,
         frames = run.frames,
         refused = run.refused_frames,
         run_t = s["run_time_s"],

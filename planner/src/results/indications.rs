@@ -168,12 +168,20 @@ pub fn group(samples: &[Sample], s: &Sizing) -> Vec<Indication> {
                 y0 = y0.min(p.y);
                 y1 = y1.max(p.y);
             }
-            // A line of samples is a strip a footprint wide and a sample spacing long per sample.
-            let legs_x = sized.iter().all(|p| p.leg == sized[0].leg) && (x1 - x0) >= (y1 - y0);
-            let (ex, ey) = if legs_x {
-                (x1 - x0 + s.spacing, (y1 - y0).max(0.0) + s.footprint)
+            // Each line of samples is a strip a footprint wide and a spacing long per sample: the
+            // lines' direction (from how each leg's samples spread) says which extent gets which.
+            let mut spread = std::collections::BTreeMap::<usize, (Real, Real, Real, Real)>::new();
+            for p in &sized {
+                let e = spread.entry(p.leg).or_insert((p.x, p.x, p.y, p.y));
+                *e = (e.0.min(p.x), e.1.max(p.x), e.2.min(p.y), e.3.max(p.y));
+            }
+            let (sx, sy) = spread
+                .values()
+                .fold((0.0, 0.0), |(a, b), e| (a + (e.1 - e.0), b + (e.3 - e.2)));
+            let (ex, ey) = if sx >= sy {
+                (x1 - x0 + s.spacing, y1 - y0 + s.footprint)
             } else {
-                ((x1 - x0).max(0.0) + s.footprint, y1 - y0 + s.spacing)
+                (x1 - x0 + s.footprint, y1 - y0 + s.spacing)
             };
             let mut depths: Vec<Real> = g.iter().filter_map(|p| p.echo.map(|e| e.0)).collect();
             depths.sort_by(|a, b| a.total_cmp(b));

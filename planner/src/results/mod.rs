@@ -42,6 +42,8 @@ pub struct Criteria {
     pub complete_loss: Real,
     /// Gauge tolerance below and above nominal, m.
     pub tolerance: (Real, Real),
+    /// Scan around indications during the run.
+    pub follow_up: bool,
 }
 
 /// Why the acceptance settings cannot be used.
@@ -120,10 +122,17 @@ pub fn criteria(a: &AcceptanceFile, pattern: &Pattern) -> Result<Criteria, Crite
             });
         }
     }
+    let astm_pattern = matches!(
+        pattern,
+        Pattern::AstmA435Grid { .. }
+            | Pattern::AstmA435Transverse { .. }
+            | Pattern::AstmA435Longitudinal { .. }
+    );
     Ok(Criteria {
         requirement,
         complete_loss: pct / 100.0,
         tolerance: (minus / 1000.0, plus / 1000.0),
+        follow_up: a.follow_up.unwrap_or(astm_pattern),
     })
 }
 
