@@ -4,8 +4,8 @@
 //! panic-catching trampolines; a library stays loaded while anything made by it lives.
 
 use planner_sdk::abi::{
-    self, ABI_VERSION, AbiFrame, AbiIntrinsics, AbiLocalization, AbiStatus, AbiVersion,
-    DriveVTable, FrameSourceVTable, LocalizerVTable, PluginDescriptor, PluginKind, ProbeVTable,
+    self, ABI_VERSION, AbiFrame, AbiLocalization, AbiStatus, AbiVersion, DriveVTable,
+    FrameSourceVTable, LocalizerVTable, PluginDescriptor, PluginKind, ProbeVTable,
 };
 use planner_sdk::{
     DepthFrame, Drive, EncoderCounts, EstimateQuality, FrameSource, GaugeReading, Indication,
@@ -253,6 +253,18 @@ struct Instance {
     lib: Arc<Library>,
 }
 
+impl Instance {
+    /// Calls into the plugin with an error out-parameter; the status becomes a result.
+    fn call(
+        &self,
+        f: impl FnOnce(*mut c_void, *mut *mut c_char) -> AbiStatus,
+    ) -> Result<(), PluginError> {
+        let mut err = std::ptr::null_mut();
+        let status = f(self.this, &mut err);
+        self.lib.status(status, err)
+    }
+}
+
 impl Drop for Instance {
     fn drop(&mut self) {
         // The instance goes before the library can: `lib` is dropped after this runs.
@@ -292,17 +304,15 @@ impl Localizer for LibLocalizer {
     }
 
     fn start(&mut self) -> Result<(), PluginError> {
-        let mut err = std::ptr::null_mut();
         // SAFETY: the ABI's localizer contract.
-        let s = unsafe { (self.vt().start)(self.i.this, &mut err) };
-        self.i.lib.status(s, err)
+        self.i
+            .call(|this, err| unsafe { (self.vt().start)(this, err) })
     }
 
     fn stop(&mut self) -> Result<(), PluginError> {
-        let mut err = std::ptr::null_mut();
         // SAFETY: the ABI's localizer contract.
-        let s = unsafe { (self.vt().stop)(self.i.this, &mut err) };
-        self.i.lib.status(s, err)
+        self.i
+            .call(|this, err| unsafe { (self.vt().stop)(this, err) })
     }
 
     fn localize(
@@ -372,12 +382,10 @@ impl LibDrive {
     }
 
     fn call(
-        &mut self,
+        &self,
         f: impl FnOnce(&DriveVTable, *mut c_void, *mut *mut c_char) -> AbiStatus,
     ) -> Result<(), PluginError> {
-        let mut err = std::ptr::null_mut();
-        let status = f(self.vt(), self.i.this, &mut err);
-        self.i.lib.status(status, err)
+        self.i.call(|this, err| f(self.vt(), this, err))
     }
 }
 
@@ -437,16 +445,14 @@ impl Probe for LibProbe {
         &self.i.lib.name
     }
     fn start_scan(&mut self) -> Result<(), PluginError> {
-        let mut err = std::ptr::null_mut();
         // SAFETY: the ABI's probe contract.
-        let s = unsafe { (self.vt().start_scan)(self.i.this, &mut err) };
-        self.i.lib.status(s, err)
+        self.i
+            .call(|this, err| unsafe { (self.vt().start_scan)(this, err) })
     }
     fn stop_scan(&mut self) -> Result<(), PluginError> {
-        let mut err = std::ptr::null_mut();
         // SAFETY: the ABI's probe contract.
-        let s = unsafe { (self.vt().stop_scan)(self.i.this, &mut err) };
-        self.i.lib.status(s, err)
+        self.i
+            .call(|this, err| unsafe { (self.vt().stop_scan)(this, err) })
     }
     fn sample(&mut self) -> Result<ScanSample, PluginError> {
         let mut out = abi::AbiScanSample::default();
@@ -497,7 +503,7 @@ impl LibFrameSource {
             name: lib.name.clone(),
             message: e.to_string(),
         })?;
-        s.intrinsics = intrinsics_from_abi(&k);
+        s.intrinsics = abi::intrinsics_from_abi(&k);
         Ok(s)
     }
 
@@ -507,33 +513,19 @@ impl LibFrameSource {
     }
 }
 
-fn intrinsics_from_abi(k: &AbiIntrinsics) -> Intrinsics {
-    Intrinsics {
-        width: k.width,
-        height: k.height,
-        fx: k.fx,
-        fy: k.fy,
-        ppx: k.ppx,
-        ppy: k.ppy,
-        depth_scale: k.depth_scale,
-    }
-}
-
 impl FrameSource for LibFrameSource {
     fn name(&self) -> &str {
         &self.i.lib.name
     }
     fn start(&mut self) -> Result<(), PluginError> {
-        let mut err = std::ptr::null_mut();
         // SAFETY: the ABI's frame-source contract.
-        let s = unsafe { (self.vt().start)(self.i.this, &mut err) };
-        self.i.lib.status(s, err)
+        self.i
+            .call(|this, err| unsafe { (self.vt().start)(this, err) })
     }
     fn stop(&mut self) -> Result<(), PluginError> {
-        let mut err = std::ptr::null_mut();
         // SAFETY: the ABI's frame-source contract.
-        let s = unsafe { (self.vt().stop)(self.i.this, &mut err) };
-        self.i.lib.status(s, err)
+        self.i
+            .call(|this, err| unsafe { (self.vt().stop)(this, err) })
     }
     fn intrinsics(&self) -> Intrinsics {
         self.intrinsics

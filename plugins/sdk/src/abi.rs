@@ -467,6 +467,19 @@ pub fn context_to_abi(c: &LocalizationContext<'_>) -> AbiContext {
     }
 }
 
+/// Converts intrinsics back from the boundary.
+pub fn intrinsics_from_abi(k: &AbiIntrinsics) -> Intrinsics {
+    Intrinsics {
+        width: k.width,
+        height: k.height,
+        fx: k.fx,
+        fy: k.fy,
+        ppx: k.ppx,
+        ppy: k.ppy,
+        depth_scale: k.depth_scale,
+    }
+}
+
 /// Converts intrinsics for the boundary.
 pub fn intrinsics_to_abi(k: &Intrinsics) -> AbiIntrinsics {
     AbiIntrinsics {
@@ -493,15 +506,7 @@ unsafe extern "C" fn localize<T: Localizer>(
             let t = &mut *(this as *mut T);
             let f = &*frame;
             let c = &*ctx;
-            let k = Intrinsics {
-                width: f.intrinsics.width,
-                height: f.intrinsics.height,
-                fx: f.intrinsics.fx,
-                fy: f.intrinsics.fy,
-                ppx: f.intrinsics.ppx,
-                ppy: f.intrinsics.ppy,
-                depth_scale: f.intrinsics.depth_scale,
-            };
+            let k = intrinsics_from_abi(&f.intrinsics);
             let data = if f.data.is_null() {
                 &[][..]
             } else {

@@ -11,21 +11,9 @@ use std::path::PathBuf;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct IntrinsicsConfig {
-    width: u32,
-    height: u32,
-    fx: f64,
-    fy: f64,
-    ppx: f64,
-    ppy: f64,
-    depth_scale: f64,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
 struct Config {
     folder: PathBuf,
-    intrinsics: IntrinsicsConfig,
+    intrinsics: Intrinsics,
 }
 
 /// Replays PNG frames.
@@ -53,19 +41,10 @@ impl PngReplay {
                 c.folder.display()
             )));
         }
-        let k = c.intrinsics;
         Ok(PngReplay {
             files,
             next: 0,
-            intrinsics: Intrinsics {
-                width: k.width,
-                height: k.height,
-                fx: k.fx,
-                fy: k.fy,
-                ppx: k.ppx,
-                ppy: k.ppy,
-                depth_scale: k.depth_scale,
-            },
+            intrinsics: c.intrinsics,
             frame: Vec::new(),
         })
     }
