@@ -115,7 +115,7 @@ pub fn html(plan: &Plan, run: &RunResult, summary: &Value) -> String {
         scale: DRAW_WIDTH / l,
         width_m: w,
     };
-    let (wpx, hpx) = (DRAW_WIDTH + 2.0 * MARGIN, w * f.scale + 2.0 * MARGIN + 40.0);
+    let (wpx, hpx) = (DRAW_WIDTH + 2.0 * MARGIN, w * f.scale + 2.0 * MARGIN + 60.0);
     let mut svg = String::new();
     let _ = writeln!(
         svg,
@@ -194,6 +194,31 @@ pub fn html(plan: &Plan, run: &RunResult, summary: &Value) -> String {
         MARGIN + 590.0,
         MARGIN + 690.0
     );
+    // Thickness colour scale: the ramp the gauges are drawn with, labelled with the readings'
+    // range.
+    if lo.is_finite() && hi.is_finite() {
+        let (sx, sy) = (MARGIN + 800.0, ly + 14.0);
+        for k in 0..20 {
+            let v = lo + (hi - lo) * k as f64 / 19.0;
+            let _ = write!(
+                svg,
+                "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"8\" height=\"10\" fill=\"{}\"/>",
+                sx + 8.0 * k as f64,
+                sy - 10.0,
+                colour(v, lo, hi)
+            );
+        }
+        let _ = writeln!(
+            svg,
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{:.3} mm</text><text x=\"{:.1}\" y=\"{:.1}\">{:.3} mm</text>",
+            sx - 4.0,
+            sy,
+            lo * 1e3,
+            sx + 164.0,
+            sy,
+            hi * 1e3
+        );
+    }
     svg.push_str("</svg>");
     let mut rows = String::new();
     for g in &run.gauges {
@@ -257,9 +282,10 @@ pub fn html(plan: &Plan, run: &RunResult, summary: &Value) -> String {
          <tr><th>Run time</th><td>{run_t} s ({speed}× real time)</td></tr>{truth}</table>\
          {svg}<h2>Gauges</h2><table><tr><th>id</th><th>planned X mm</th><th>planned Y mm</th><th>X mm</th><th>Y mm</th><th>thickness mm</th><th>time s</th></tr>{rows}</table>\
          <h2>Indications</h2><table><tr><th>leg</th><th>X mm</th><th>Y mm</th><th>depth mm</th><th>amplitude %</th><th>back wall %</th></tr>{ind}</table>\
-         </body></html>\n",
+         {sign_off}</body></html>\n",
         title = esc(&format!("Run of {} — plate {}", m.name, m.plate.id)),
         header = header_html(m),
+        sign_off = sign_off_html(m),
         stop_bg = if run.stop.kind == "completed" {
             "#c8e6c9"
         } else {
@@ -375,6 +401,20 @@ pub fn evaluation_html(e: &crate::results::Evaluation) -> String {
     }
     s.push_str("</table>");
     s
+}
+
+/// The sign-off block: operator and certification from the mission, a line to sign.
+pub fn sign_off_html(m: &crate::mission::Mission) -> String {
+    let r = &m.report;
+    let f = |v: &Option<String>| v.as_deref().map(esc).unwrap_or_else(|| "&nbsp;".repeat(20));
+    format!(
+        "<h2>Sign-off</h2><table><tr><th>Operator</th><td>{}</td></tr><tr><th>Certification</th><td>{} level {} no. {}</td></tr>\
+         <tr><th>Signature</th><td style=\"height:40px;width:320px\"></td></tr><tr><th>Date</th><td></td></tr></table>",
+        f(&r.operator),
+        f(&r.certification_scheme),
+        f(&r.certification_level),
+        f(&r.certification_number)
+    )
 }
 
 /// The header fields the mission gives (report id, site, customer, procedure, probe, operator…).
