@@ -270,3 +270,38 @@ fn an_indication_gets_a_follow_up_scan_that_finds_its_boundary() {
             .contains("Follow-up scans")
     );
 }
+
+#[test]
+fn ctrl_c_is_the_e_stop_and_keeps_the_records() {
+    let out = out_dir("sigint");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_planner"))
+        .args([
+            "run",
+            "missions/receipt-2x1-steel.yaml",
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ])
+        .current_dir(root())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until it is driving (the track has rows), then press Ctrl-C.
+    let track = out.join("track.csv");
+    let t0 = std::time::Instant::now();
+    while std::fs::read_to_string(&track).map_or(0, |t| t.lines().count()) < 50 {
+        assert!(t0.elapsed().as_secs() < 60, "the run never started");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(4));
+    let s = summary(&out);
+    assert_eq!(s["stop"]["kind"], "e-stop");
+    assert!(csv_rows(&track).len() >= 49);
+}

@@ -99,12 +99,16 @@ pub fn run(a: Args) -> Result<ExitCode> {
             ));
         }
     };
+    // Ctrl-C is the e-stop: the executor halts the crawler at the next tick and keeps the records.
+    let opts = RunOptions::default();
+    let estop = opts.estop.clone();
+    let _ = ctrlc::set_handler(move || estop.store(true, std::sync::atomic::Ordering::Relaxed));
     let result = exec::run(
         &plan,
         &mut b,
         &mut rec,
         &mut SimClock::default(),
-        &RunOptions::default(),
+        &opts,
         &mut progress,
     );
     bar.finish_and_clear();
