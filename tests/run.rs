@@ -251,6 +251,20 @@ fn an_indication_gets_a_follow_up_scan_that_finds_its_boundary() {
     assert_eq!(s["follow_up_legs"]["driven"], inserted);
     let log = std::fs::read_to_string(out.join("log.txt")).unwrap();
     assert!(log.contains("follow-up scan queued") && log.contains("(scan, follow-up)"));
+    // Scanned right after the leg that found it, the rest of the mission re-planned after it:
+    // every planned scan line and gauge still done, and the crawler never off the plate.
+    let queued = log.find("follow-up scan queued").unwrap();
+    let first_follow = log.find("(scan, follow-up)").unwrap();
+    assert!(
+        log[queued..first_follow].matches("] leg ").count() <= 1,
+        "the follow-up comes right after the leg that found it"
+    );
+    assert!(log.contains("legs re-planned after them"));
+    assert_eq!(s["completed"], true);
+    assert_eq!(s["scan_legs_done"], s["scan_legs_total"]);
+    assert_eq!(s["gauges"]["taken"], 15);
+    assert_eq!(s["legs_done"], s["legs_total"]);
+    assert_eq!(s["truth"]["left_plate"], false);
     // The boundary: crossed by several raster lines, the lamination's extent across the lines is
     // now its diameter plus a footprint (40 + 30 mm), not one strip's 30 mm.
     let e: Value =

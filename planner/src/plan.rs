@@ -310,7 +310,8 @@ fn sequence_legs(
     (legs, seq)
 }
 
-/// Follow-up scans around indications found during a run (ASTM A578 §7.3): with a grid
+/// Follow-up scans around indications found during a run (ASTM A578 §7.3), driven right after
+/// the leg that found them (the rest of the mission is re-planned with [`replan_rest`]): with a grid
 /// pattern the grid squares next to each indication (a square two grid spacings wide centred
 /// on it), with parallel paths a 225 × 225 mm square centred on it; each rastered at the probe
 /// pitch by lines along X that drive ring to ring with the probe recording inside the square.
@@ -364,6 +365,33 @@ pub fn follow_up(
         l.number = first + k;
         l.follow_up = true;
         l.line = None;
+    }
+    legs
+}
+
+/// The rest of a plan after a detour: the scan lines not yet driven (`done` holds the lines
+/// driven) and the gauges not yet taken, sequenced afresh from where the crawler is and
+/// numbered from `first`.
+pub fn replan_rest(
+    plan: &Plan,
+    done_lines: &[usize],
+    taken: &[usize],
+    from: (Point2, Travel),
+    first: usize,
+) -> Vec<PlannedLeg> {
+    let m = &plan.mission;
+    let g = plan.geometry;
+    let jobs: Vec<Job> = legs::jobs(m, &g, &plan.layout)
+        .into_iter()
+        .filter(|j| match j.kind {
+            LegKind::Scan => !done_lines.contains(&j.line.id),
+            _ => j.gauges.iter().any(|id| !taken.contains(id)),
+        })
+        .collect();
+    let (mut legs, _) = sequence_legs(m, &g, &plan.layout, &jobs, from);
+    for (k, l) in legs.iter_mut().enumerate() {
+        l.number = first + k;
+        l.gauges.retain(|s| !taken.contains(&s.gauge));
     }
     legs
 }

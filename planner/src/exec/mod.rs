@@ -829,6 +829,8 @@ pub fn run(
     let mut legs_done = 0;
     let mut scan_done = 0;
     let mut follow_ups = 0;
+    let mut done_lines: Vec<usize> = Vec::new();
+    let mut legs_total = plan.legs.len();
     let outcome = (|| -> Result<(), Halt> {
         if let Err(e) = r.b.source.start() {
             return Err(r.halt("plugin-fault", format!("{}: {e}", r.b.source.name()), None));
@@ -870,28 +872,40 @@ pub fn run(
                 scan_done += 1;
             }
             k += 1;
-            // The planned legs are done: scan around what was found before finishing.
-            if k == queue.len() && !r.follow_up_at.is_empty() {
+            if leg.kind == LegKind::Scan
+                && !leg.follow_up
+                && let Some(line) = leg.line
+            {
+                done_lines.push(line);
+            }
+            // A recordable indication on the leg just driven: scan around it now (A578 §7.3),
+            // then re-plan what is left of the mission from where the follow-up ends.
+            if !r.follow_up_at.is_empty() && !leg.follow_up {
                 let at = std::mem::take(&mut r.follow_up_at);
-                let extra = crate::plan::follow_up(
-                    plan,
-                    &at,
-                    (r.pose.point(), leg.travel),
-                    queue.len() + 1,
-                );
+                let extra = crate::plan::follow_up(plan, &at, (r.pose.point(), leg.travel), k + 1);
+                let after = extra
+                    .last()
+                    .map_or((r.pose.point(), leg.travel), |l| (l.to, l.travel));
+                let taken: Vec<usize> = r.result_gauges.iter().map(|g| g.gauge).collect();
+                let rest =
+                    crate::plan::replan_rest(plan, &done_lines, &taken, after, k + 1 + extra.len());
                 let _ = r.rec.log(
                     r.t,
                     &format!(
-                        "{} follow-up legs around {} indication(s)",
+                        "{} follow-up legs around {} indication(s); {} legs re-planned after them",
                         extra.len(),
-                        at.len()
+                        at.len(),
+                        rest.len()
                     ),
                 );
-                r.time_left += extra.iter().map(|l| l.duration).sum::<Real>();
+                r.time_left = extra.iter().chain(&rest).map(|l| l.duration).sum::<Real>();
                 r.follow_up_legs.extend(extra.iter().cloned());
+                queue.truncate(k);
                 queue.extend(extra);
+                queue.extend(rest);
             }
         }
+        legs_total = queue.len();
         let _ = r.b.drive.stop();
         Ok(())
     })();
@@ -907,7 +921,7 @@ pub fn run(
     let stop = match outcome {
         Ok(()) => Stop {
             kind: "completed",
-            message: format!("all {} legs driven", plan.legs.len()),
+            message: format!("all {} legs driven", legs_total),
             leg: None,
             time_s: r.t,
         },
@@ -953,7 +967,7 @@ pub fn run(
     RunResult {
         stop,
         legs_done,
-        legs_total: plan.legs.len(),
+        legs_total,
         scan_legs_done: scan_done,
         run_time_s: r.t,
         wall_time_s: r.wall_start.elapsed().as_secs_f64(),
