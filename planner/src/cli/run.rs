@@ -122,7 +122,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     )?;
     let html = report::html(&plan, &result, &summary).replace(
         "</body>",
-        &(report::evaluation_html(&evaluation) + "</body>"),
+        &(report::evaluation_html(&plan, &evaluation) + "</body>"),
     );
     super::write_file(&dir.join("report.html"), &html)?;
     let mut text = format!(

@@ -331,7 +331,7 @@ pub fn html(plan: &Plan, run: &RunResult, summary: &Value) -> String {
 
 /// The evaluation's section of `report.html`: verdict, rules applied with their confidence,
 /// classes met, and the sized indications.
-pub fn evaluation_html(e: &crate::results::Evaluation) -> String {
+pub fn evaluation_html(plan: &Plan, e: &crate::results::Evaluation) -> String {
     let mut s = String::new();
     let bg = if e.meets { "#c8e6c9" } else { "#ffcdd2" };
     let _ = write!(
@@ -400,6 +400,100 @@ pub fn evaluation_html(e: &crate::results::Evaluation) -> String {
         );
     }
     s.push_str("</table>");
+    s.push_str(&coverage_svg(plan, e));
+    let excluded = crate::results::export::excluded_areas(plan);
+    if !excluded.is_empty() {
+        s.push_str("<h3>Not scanned by the plan</h3><ul>");
+        for x in &excluded {
+            let _ = write!(s, "<li>{}</li>", esc(x));
+        }
+        s.push_str("</ul>");
+    }
+    s
+}
+
+/// The coverage map: body cells and edge-band metres shaded by the fraction covered, sized
+/// indications numbered, coupling-lost samples marked.
+fn coverage_svg(plan: &Plan, e: &crate::results::Evaluation) -> String {
+    let m = &plan.mission;
+    let (l, w, band) = (m.plate.length, m.plate.width, m.pattern.edge_band);
+    let f = Frame {
+        scale: DRAW_WIDTH / l,
+        width_m: w,
+    };
+    let (wpx, hpx) = (DRAW_WIDTH + 2.0 * MARGIN, w * f.scale + 2.0 * MARGIN + 30.0);
+    let mut s = format!(
+        "<h3>Coverage ({}): body {:.1} %</h3><svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{wpx:.0}\" height=\"{hpx:.0}\" font-family=\"sans-serif\" font-size=\"11\">",
+        e.coverage.basis,
+        e.coverage.body * 100.0
+    );
+    let shade = |s: &mut String, x0: f64, y0: f64, x1: f64, y1: f64, frac: f64| {
+        let _ = write!(
+            s,
+            "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"#1e88e5\" fill-opacity=\"{:.3}\" stroke=\"#b0bec5\"><title>{:.1} %</title></rect>",
+            f.x(x0),
+            f.y(y1),
+            (x1 - x0) * f.scale,
+            (y1 - y0) * f.scale,
+            0.05 + 0.9 * frac.min(1.0),
+            frac * 100.0
+        );
+    };
+    for c in &e.coverage.body_cells {
+        shade(
+            &mut s,
+            c.x.max(band),
+            c.y.max(band),
+            (c.x + 1.0).min(l - band),
+            (c.y + 1.0).min(w - band),
+            c.fraction,
+        );
+    }
+    for (edge, cells) in &e.coverage.edge_metres {
+        for c in cells {
+            let (x0, y0, x1, y1) = match edge {
+                planner_sdk::PlateEdge::South => (c.x, 0.0, (c.x + 1.0).min(l), band),
+                planner_sdk::PlateEdge::North => (c.x, w - band, (c.x + 1.0).min(l), w),
+                planner_sdk::PlateEdge::West => (0.0, c.x, band, (c.x + 1.0).min(w)),
+                planner_sdk::PlateEdge::East => (l - band, c.x, l, (c.x + 1.0).min(w)),
+            };
+            shade(&mut s, x0, y0, x1, y1, c.fraction);
+        }
+    }
+    let _ = write!(
+        s,
+        "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"none\" stroke=\"#263238\" stroke-width=\"2\"/>",
+        f.x(0.0),
+        f.y(w),
+        l * f.scale,
+        w * f.scale
+    );
+    for i in &e.indications {
+        let _ = write!(
+            s,
+            "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"none\" stroke=\"#d32f2f\" stroke-width=\"1.5\"/><text x=\"{:.1}\" y=\"{:.1}\" fill=\"#d32f2f\">{}</text>",
+            f.x(i.x - i.extent_x / 2.0),
+            f.y(i.y + i.extent_y / 2.0),
+            (i.extent_x * f.scale).max(2.0),
+            (i.extent_y * f.scale).max(2.0),
+            f.x(i.x + i.extent_x / 2.0) + 3.0,
+            f.y(i.y + i.extent_y / 2.0),
+            i.id
+        );
+    }
+    for (x, y) in &e.coverage.coupling_lost {
+        let _ = write!(
+            s,
+            "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"2\" fill=\"#ff9800\"><title>coupling lost</title></circle>",
+            f.x(*x),
+            f.y(*y)
+        );
+    }
+    let _ = write!(
+        s,
+        "<text x=\"{MARGIN}\" y=\"{:.0}\">cells shaded by the fraction covered (hover for %); red: indications; orange: coupling lost</text></svg>",
+        f.y(0.0) + 22.0
+    );
     s
 }
 

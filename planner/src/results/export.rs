@@ -87,3 +87,39 @@ pub fn report_json(m: &Mission, e: &Evaluation, date_utc: &str) -> serde_json::V
         "sign_off": {"operator": m.report.operator, "scheme": m.report.certification_scheme, "level": m.report.certification_level, "number": m.report.certification_number, "signature": null},
     })
 }
+
+/// The parts of the pattern no leg scans, for the report: the ends of lines within the stop
+/// distance of the edges ahead and behind, and lines no leg can drive.
+pub fn excluded_areas(plan: &Plan) -> Vec<String> {
+    use crate::pattern::Axis;
+    let mut out = Vec::new();
+    for line in &plan.layout.lines {
+        let axis = if line.axis == Axis::X { "Y" } else { "X" };
+        let along = if line.axis == Axis::X { "X" } else { "Y" };
+        let leg = plan
+            .legs
+            .iter()
+            .find(|l| l.line == Some(line.id) && l.flags.is_empty());
+        match leg.and_then(|l| l.covered) {
+            None => out.push(format!(
+                "line {} ({axis} = {:.0} mm): not scanned (no leg can drive it)",
+                line.id + 1,
+                line.position * 1e3
+            )),
+            Some((a, b)) => {
+                for (lo, hi) in [(line.from, a), (b, line.to)] {
+                    if hi - lo > 1e-3 {
+                        out.push(format!(
+                            "line {} ({axis} = {:.0} mm): {along} {:.0}–{:.0} mm not scanned (within the crawler's stop distance of an edge)",
+                            line.id + 1,
+                            line.position * 1e3,
+                            lo * 1e3,
+                            hi * 1e3
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    out
+}

@@ -443,10 +443,10 @@ pub fn write_files(
         dir.join("gauges-grid.csv"),
         export::gauge_grid_csv(plan, &readings, criteria),
     )?;
+    let mut report = export::report_json(&plan.mission, e, date_utc);
+    report["excluded_areas"] = serde_json::json!(export::excluded_areas(plan));
     std::fs::write(
         dir.join("report.json"),
-        serde_json::to_string_pretty(&export::report_json(&plan.mission, e, date_utc))
-            .unwrap_or_default()
-            + "\n",
+        serde_json::to_string_pretty(&report).unwrap_or_default() + "\n",
     )
 }
