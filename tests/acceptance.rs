@@ -3,7 +3,7 @@
 //! finished run against another requirement.
 
 use planner::pattern::Zone;
-use planner::results::acceptance::{self, AstmLevel, Counting};
+use planner::results::acceptance::{self, AstmLevel, Counting, Window};
 use planner::results::indications::Indication;
 use planner_sdk::PlateEdge;
 
@@ -45,11 +45,11 @@ fn cluster(first_id: usize, n: usize, x: f64, y: f64, area: f64) -> Vec<Indicati
 fn body_single_area_limits() {
     // 100 mm² is S2's limit (above it rejects), above S3's 50: exactly 100 meets S2, not S3.
     let at_limit = vec![ind(1, 2.0, 1.0, 100.0, Zone::Body)];
-    let r = acceptance::en10160(&at_limit, 4.0, 2.0, Counting::Centroid);
+    let r = acceptance::en10160(&at_limit, 4.0, 2.0, Counting::Centroid, Window::Edges);
     assert_eq!(r.body_class, Some("S2"));
     // Just above: S2 fails on the single area, S1 (limit 1000) is met.
     let above = vec![ind(1, 2.0, 1.0, 101.0, Zone::Body)];
-    let r = acceptance::en10160(&above, 4.0, 2.0, Counting::Centroid);
+    let r = acceptance::en10160(&above, 4.0, 2.0, Counting::Centroid, Window::Edges);
     assert_eq!(r.body_class, Some("S1"));
     assert!(
         r.body_failures
@@ -59,7 +59,7 @@ fn body_single_area_limits() {
     // Above S0's 5000 mm²: below every class.
     let huge = vec![ind(1, 2.0, 1.0, 5001.0, Zone::Body)];
     assert_eq!(
-        acceptance::en10160(&huge, 4.0, 2.0, Counting::Centroid).body_class,
+        acceptance::en10160(&huge, 4.0, 2.0, Counting::Centroid, Window::Edges).body_class,
         None
     );
 }
@@ -68,10 +68,10 @@ fn body_single_area_limits() {
 fn body_count_in_the_most_populated_square() {
     // S2 counts 50–100 mm² and allows 10 in any 1 m × 1 m square.
     let ten = cluster(1, 10, 1.0, 0.5, 60.0);
-    let r = acceptance::en10160(&ten, 4.0, 2.0, Counting::Centroid);
+    let r = acceptance::en10160(&ten, 4.0, 2.0, Counting::Centroid, Window::Edges);
     assert_eq!(r.body_class, Some("S2"));
     let eleven = cluster(1, 11, 1.0, 0.5, 60.0);
-    let r = acceptance::en10160(&eleven, 4.0, 2.0, Counting::Centroid);
+    let r = acceptance::en10160(&eleven, 4.0, 2.0, Counting::Centroid, Window::Edges);
     // S2 fails on the count; S1 counts only from 100 mm², so it is met.
     assert_eq!(r.body_class, Some("S1"));
     let sq = acceptance::worst_square(
@@ -86,13 +86,34 @@ fn body_count_in_the_most_populated_square() {
     // The same eleven split 1.5 m apart never fit one square: S2 again.
     let mut split = cluster(1, 6, 0.2, 0.5, 60.0);
     split.extend(cluster(7, 5, 1.9, 0.5, 60.0));
-    let r = acceptance::en10160(&split, 4.0, 2.0, Counting::Centroid);
+    let r = acceptance::en10160(&split, 4.0, 2.0, Counting::Centroid, Window::Edges);
     assert_eq!(r.body_class, Some("S2"));
     assert_eq!(r.worst_square.unwrap().count, 6);
 }
 
 #[test]
 fn window_edge_cases_centroid_against_overlap() {
+    // Free placement: three centres within 1 m in x only if the square may start off the grid
+    // of 50 mm steps: at 0.01, 0.52, 1.01 m a square from 0.01 holds all three, while the edge-
+    // aligned squares stepped 50 mm (0.00 … ) hold two.
+    let row: Vec<Indication> = [0.01, 0.52, 1.01]
+        .iter()
+        .enumerate()
+        .map(|(k, x)| ind(k + 1, *x, 0.5, 60.0, Zone::Body))
+        .collect();
+    let refs: Vec<&Indication> = row.iter().collect();
+    assert_eq!(
+        acceptance::worst_square(&refs, 4.0, 2.0, Counting::Centroid, 0.05)
+            .unwrap()
+            .count,
+        2
+    );
+    assert_eq!(
+        acceptance::worst_square_free(&refs, Counting::Centroid)
+            .unwrap()
+            .count,
+        3
+    );
     // Two 20 mm indications whose centres are 1.01 m apart but whose near sides are 0.99 m
     // apart: by centroid no square holds both; by overlap one does.
     let a = ind(1, 1.0, 0.5, 400.0, Zone::Body);
@@ -120,13 +141,13 @@ fn edge_classes_by_length_area_and_count_per_metre() {
     i.extent_x = 0.030;
     i.extent_y = 0.003;
     i.area = 0.03 * 0.003;
-    let r = acceptance::en10160(&[i.clone()], 4.0, 2.0, Counting::Centroid);
+    let r = acceptance::en10160(&[i.clone()], 4.0, 2.0, Counting::Centroid, Window::Edges);
     assert_eq!(r.edge_class, Some("E3"));
     // 31 mm: E3 fails, E2 (40 mm) met.
     i.extent_x = 0.031;
     i.area = 0.031 * 0.003;
     assert_eq!(
-        acceptance::en10160(&[i.clone()], 4.0, 2.0, Counting::Centroid).edge_class,
+        acceptance::en10160(&[i.clone()], 4.0, 2.0, Counting::Centroid, Window::Edges).edge_class,
         Some("E2")
     );
     // Four 16 mm ones within a metre of edge: E3 counts from 15 mm and allows 3 per metre.
@@ -139,7 +160,7 @@ fn edge_classes_by_length_area_and_count_per_metre() {
             j
         })
         .collect();
-    let r = acceptance::en10160(&four, 4.0, 2.0, Counting::Centroid);
+    let r = acceptance::en10160(&four, 4.0, 2.0, Counting::Centroid, Window::Edges);
     assert_eq!(r.edge_class, Some("E2"), "{:?}", r.edge_failures);
     assert!(r.edge_failures.iter().any(
         |(c, w)| *c == "E3" && w.contains("4 counted indications within 1 m of the south edge")

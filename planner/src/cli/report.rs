@@ -44,6 +44,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             level: a.level.clone(),
             complete_loss_percent: Some(m.acceptance.complete_loss * 100.0),
             counting: None,
+            window: None,
             thickness_minus_mm: Some(m.acceptance.tolerance.0 * 1e3),
             thickness_plus_mm: Some(m.acceptance.tolerance.1 * 1e3),
             follow_up: Some(m.acceptance.follow_up),

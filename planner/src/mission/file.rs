@@ -94,6 +94,9 @@ pub struct AcceptanceFile {
     pub complete_loss_percent: Option<f64>,
     /// EN 10160 window counting: `centroid` (default) or `overlap`.
     pub counting: Option<CountingFile>,
+    /// EN 10160 window placement: `edges` (slid inside the plate, sides along its edges;
+    /// default) or `free` (anywhere, sides along the edges).
+    pub window: Option<WindowFile>,
     /// Gauge readings may lie this far below nominal, mm (default 0.3).
     pub thickness_minus_mm: Option<f64>,
     /// Gauge readings may lie this far above nominal, mm (default 1.0).
@@ -113,6 +116,16 @@ pub enum AcceptanceStandard {
     A578,
     /// ASTM A435.
     A435,
+}
+
+/// Window placement for EN 10160.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, JsonSchema, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WindowFile {
+    /// Inside the plate, aligned to its edges.
+    Edges,
+    /// Anywhere.
+    Free,
 }
 
 /// Window counting for EN 10160.

@@ -379,11 +379,11 @@ pub fn evaluation_html(plan: &Plan, e: &crate::results::Evaluation) -> String {
             r.confidence
         );
     }
-    s.push_str("</table><table><tr><th>id</th><th>X mm</th><th>Y mm</th><th>size mm</th><th>area mm²</th><th>depth mm</th><th>back-wall loss %</th><th>zone</th></tr>");
+    s.push_str("</table><table><tr><th>id</th><th>X mm</th><th>Y mm</th><th>size mm</th><th>area mm²</th><th>depth mm</th><th>back-wall loss %</th><th>zone</th><th>disposition</th></tr>");
     for i in &e.indications {
         let _ = write!(
             s,
-            "<tr><td>{}</td><td>{:.0}</td><td>{:.0}</td><td>{:.0} × {:.0}</td><td>{:.0}</td><td>{}</td><td>{:.0}{}</td><td>{}</td></tr>",
+            "<tr><td>{}</td><td>{:.0}</td><td>{:.0}</td><td>{:.0} × {:.0}</td><td>{:.0}</td><td>{}</td><td>{:.0}{}</td><td>{}</td><td>{}</td></tr>",
             i.id,
             i.x * 1e3,
             i.y * 1e3,
@@ -396,7 +396,8 @@ pub fn evaluation_html(plan: &Plan, e: &crate::results::Evaluation) -> String {
             match i.zone {
                 crate::pattern::Zone::Body => "body".to_string(),
                 crate::pattern::Zone::Edge(e) => format!("{e} edge band"),
-            }
+            },
+            e.dispositions.get(i.id - 1).copied().unwrap_or("record")
         );
     }
     s.push_str("</table>");

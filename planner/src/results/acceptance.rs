@@ -18,6 +18,58 @@ pub enum Counting {
     Overlap,
 }
 
+/// Where the 1 m × 1 m window may stand.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Window {
+    /// Slid over the plate with its sides parallel to the plate's edges, inside the plate
+    /// (default).
+    Edges,
+    /// Anywhere, sides still parallel to the edges: the most populated square then has a
+    /// counted indication on its left and on its bottom side.
+    Free,
+}
+
+/// The most populated unit square placed freely (sides along the plate axes). A square's left
+/// side x counts an indication when x lies in an interval of the indication's (its centre for
+/// centroid counting, [left − 1 m, right] for overlap); the most stabbed point of a set of
+/// intervals is one of their right ends, so those are the only candidates, and likewise for y.
+pub fn worst_square_free(counted: &[&Indication], counting: Counting) -> Option<Square> {
+    let size = (1.0, 1.0);
+    let right = |i: &Indication| match counting {
+        Counting::Centroid => (i.x, i.y),
+        Counting::Overlap => (i.x + i.extent_x / 2.0, i.y + i.extent_y / 2.0),
+    };
+    let mut best: Option<Square> = None;
+    for a in counted {
+        for b in counted {
+            let (x, y) = (right(a).0, right(b).1);
+            // For centroid counting the intervals are [c − 1 m, c]; their left ends serve as
+            // well as the right ones: the square then ends at the candidate centre.
+            let (x, y) = match counting {
+                Counting::Centroid => (x - size.0, y - size.1),
+                Counting::Overlap => (x, y),
+            };
+            let count = counted
+                .iter()
+                .filter(|i| match counting {
+                    Counting::Centroid => {
+                        i.x >= x - 1e-12
+                            && i.x <= x + size.0 + 1e-12
+                            && i.y >= y - 1e-12
+                            && i.y <= y + size.1 + 1e-12
+                    }
+                    Counting::Overlap => touches(i, x, y, size),
+                })
+                .count();
+            if best.is_none_or(|q| count > q.count) {
+                best = Some(Square { x, y, count });
+            }
+        }
+    }
+    best
+}
+
 /// The worst 1 m × 1 m square found.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Square {
@@ -95,6 +147,7 @@ pub fn en10160(
     length: Real,
     width: Real,
     counting: Counting,
+    window: Window,
 ) -> En10160 {
     let mm2 = |a: Real| a * 1e6;
     let body: Vec<&Indication> = indications
@@ -119,7 +172,10 @@ pub fn en10160(
             .copied()
             .filter(|i| mm2(i.area) >= c.count_from_mm2)
             .collect();
-        let sq = worst_square(&counted, length, width, counting, 0.05);
+        let sq = match window {
+            Window::Edges => worst_square(&counted, length, width, counting, 0.05),
+            Window::Free => worst_square_free(&counted, counting),
+        };
         if let Some(s) = sq
             && s.count > c.max_per_m2
         {

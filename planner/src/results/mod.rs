@@ -28,6 +28,8 @@ pub enum Requirement {
         edge: String,
         /// Window counting.
         counting: Counting,
+        /// Window placement.
+        window: acceptance::Window,
     },
     /// An ASTM level.
     Astm(AstmLevel),
@@ -86,6 +88,10 @@ pub fn criteria(a: &AcceptanceFile, pattern: &Pattern) -> Result<Criteria, Crite
                 counting: match a.counting {
                     Some(CountingFile::Overlap) => Counting::Overlap,
                     _ => Counting::Centroid,
+                },
+                window: match a.window {
+                    Some(crate::mission::file::WindowFile::Free) => acceptance::Window::Free,
+                    _ => acceptance::Window::Edges,
                 },
             }
         }
@@ -267,8 +273,15 @@ pub fn evaluate(
             body,
             edge,
             counting,
+            window,
         } => {
-            let r = acceptance::en10160(&indications, m.plate.length, m.plate.width, *counting);
+            let r = acceptance::en10160(
+                &indications,
+                m.plate.length,
+                m.plate.width,
+                *counting,
+                *window,
+            );
             let rank_b = |c: Option<&str>| {
                 c.and_then(|c| rules::EN10160_BODY.iter().position(|k| k.name == c))
             };
