@@ -558,24 +558,26 @@ unsafe extern "C" fn localize<T: Localizer>(
     }
 }
 
+/// A trampoline for a trait method with no arguments but the instance: panics caught, the
+/// error handed over as an owned string.
+macro_rules! call_without_arguments {
+    ($name:ident, $trait:ident, $method:ident) => {
+        unsafe extern "C" fn $name<T: $trait>(
+            this: *mut c_void,
+            err: *mut *mut c_char,
+        ) -> AbiStatus {
+            // SAFETY: `this` came from create() for T.
+            unsafe { guard(err, || (&mut *(this as *mut T)).$method()) }
+        }
+    };
+}
+
 /// The vtables of a plugin type.
 pub struct VTables<T>(std::marker::PhantomData<T>);
 
-unsafe extern "C" fn localizer_start<T: Localizer>(
-    this: *mut c_void,
-    err: *mut *mut c_char,
-) -> AbiStatus {
-    // SAFETY: `this` came from create() for T.
-    unsafe { guard(err, || (&mut *(this as *mut T)).start()) }
-}
+call_without_arguments!(localizer_start, Localizer, start);
 
-unsafe extern "C" fn localizer_stop<T: Localizer>(
-    this: *mut c_void,
-    err: *mut *mut c_char,
-) -> AbiStatus {
-    // SAFETY: `this` came from create() for T.
-    unsafe { guard(err, || (&mut *(this as *mut T)).stop()) }
-}
+call_without_arguments!(localizer_stop, Localizer, stop);
 
 impl<T: Localizer> VTables<T> {
     /// The localizer vtable of `T`.
@@ -586,21 +588,9 @@ impl<T: Localizer> VTables<T> {
     };
 }
 
-unsafe extern "C" fn source_start<T: FrameSource>(
-    this: *mut c_void,
-    err: *mut *mut c_char,
-) -> AbiStatus {
-    // SAFETY: `this` came from create() for T.
-    unsafe { guard(err, || (&mut *(this as *mut T)).start()) }
-}
+call_without_arguments!(source_start, FrameSource, start);
 
-unsafe extern "C" fn source_stop<T: FrameSource>(
-    this: *mut c_void,
-    err: *mut *mut c_char,
-) -> AbiStatus {
-    // SAFETY: `this` came from create() for T.
-    unsafe { guard(err, || (&mut *(this as *mut T)).stop()) }
-}
+call_without_arguments!(source_stop, FrameSource, stop);
 
 unsafe extern "C" fn source_intrinsics<T: FrameSource>(
     this: *mut c_void,
@@ -651,20 +641,9 @@ impl<T: FrameSource> VTables<T> {
     };
 }
 
-macro_rules! drive_call {
-    ($name:ident, $method:ident) => {
-        unsafe extern "C" fn $name<T: Drive>(
-            this: *mut c_void,
-            err: *mut *mut c_char,
-        ) -> AbiStatus {
-            // SAFETY: `this` came from create() for T.
-            unsafe { guard(err, || (&mut *(this as *mut T)).$method()) }
-        }
-    };
-}
-drive_call!(drive_enable, enable);
-drive_call!(drive_stop, stop);
-drive_call!(drive_estop, estop);
+call_without_arguments!(drive_enable, Drive, enable);
+call_without_arguments!(drive_stop, Drive, stop);
+call_without_arguments!(drive_estop, Drive, estop);
 
 unsafe extern "C" fn drive_command<T: Drive>(
     this: *mut c_void,
@@ -709,15 +688,9 @@ impl<T: Drive> VTables<T> {
     };
 }
 
-unsafe extern "C" fn probe_start<T: Probe>(this: *mut c_void, err: *mut *mut c_char) -> AbiStatus {
-    // SAFETY: `this` came from create() for T.
-    unsafe { guard(err, || (&mut *(this as *mut T)).start_scan()) }
-}
+call_without_arguments!(probe_start, Probe, start_scan);
 
-unsafe extern "C" fn probe_stop<T: Probe>(this: *mut c_void, err: *mut *mut c_char) -> AbiStatus {
-    // SAFETY: `this` came from create() for T.
-    unsafe { guard(err, || (&mut *(this as *mut T)).stop_scan()) }
-}
+call_without_arguments!(probe_stop, Probe, stop_scan);
 
 unsafe extern "C" fn probe_sample<T: Probe>(
     this: *mut c_void,
