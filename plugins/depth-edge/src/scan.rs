@@ -27,6 +27,31 @@ pub struct Seen {
     pub missing: usize,
 }
 
+/// The `i`-th pixel of the scan line from `start` in steps of `step`: its coordinates and raw
+/// depth, or `None` off the image.
+fn pixel(
+    data: &[u16],
+    width: usize,
+    start: (isize, isize),
+    step: (isize, isize),
+    i: usize,
+) -> Option<(f64, f64, u16)> {
+    let u = start.0 + step.0 * i as isize;
+    let v = start.1 + step.1 * i as isize;
+    if u < 0 || v < 0 || u as usize >= width || v as usize >= data.len() / width {
+        return None;
+    }
+    Some((u as f64, v as f64, data[v as usize * width + u as usize]))
+}
+
+/// Sub-pixel position `t` steps along the scan line.
+fn position(start: (isize, isize), step: (isize, isize), t: f64) -> (f64, f64) {
+    (
+        start.0 as f64 + step.0 as f64 * t,
+        start.1 as f64 + step.1 as f64 * t,
+    )
+}
+
 /// Scans `n` pixels from (u0, v0) in steps of (du, dv) and returns the sub-pixel position of
 /// the plate's end, if one is found with support.
 pub fn scan(
@@ -38,15 +63,9 @@ pub fn scan(
     n: usize,
     seen: &mut Seen,
 ) -> Option<(f64, f64)> {
-    let height = data.len() / width;
     let at = |i: usize| -> Option<(f64, f64, Class)> {
-        let u = start.0 + step.0 * i as isize;
-        let v = start.1 + step.1 * i as isize;
-        if u < 0 || v < 0 || u as usize >= width || v as usize >= height {
-            return None;
-        }
-        let raw = data[v as usize * width + u as usize];
-        Some((u as f64, v as f64, lv.class(u as f64, v as f64, raw)))
+        let (u, v, raw) = pixel(data, width, start, step, i)?;
+        Some((u, v, lv.class(u, v, raw)))
     };
     let mut run = 0usize;
     let mut gap = 0usize;
@@ -86,10 +105,7 @@ pub fn scan(
                     if plate <= MAX_PLATE_AHEAD && floor >= MIN_FLOOR {
                         let lp = last_plate? as f64;
                         let t = 0.5 * (lp + first_floor as f64);
-                        return Some((
-                            start.0 as f64 + step.0 as f64 * t,
-                            start.1 as f64 + step.1 as f64 * t,
-                        ));
+                        return Some(position(start, step, t));
                     }
                 }
                 gap += 1;
@@ -125,23 +141,19 @@ pub fn step_scan(
     seen: &mut Seen,
     buf: &mut Vec<(u32, f64)>,
 ) -> Option<(f64, f64)> {
-    let height = data.len() / width;
     let t = lv.thickness;
     buf.clear();
     for i in 0..n {
-        let u = start.0 + step.0 * i as isize;
-        let v = start.1 + step.1 * i as isize;
-        if u < 0 || v < 0 || u as usize >= width || v as usize >= height {
+        let Some((u, v, raw)) = pixel(data, width, start, step, i) else {
             break;
-        }
+        };
         seen.pixels += 1;
-        let raw = data[v as usize * width + u as usize];
         let z = raw as f64 * lv.k.depth_scale;
         if raw == 0 || z > lv.max_range {
             seen.missing += 1;
             continue;
         }
-        let d = lv.ray(u as f64, v as f64);
+        let d = lv.ray(u, v);
         let dz = lv.centre.z + z * d.z - lv.plate_z;
         // Clamp so that reflections and objects weigh no more than a wrong level would.
         buf.push((i as u32, dz.clamp(-1.5 * t, 0.5 * t)));
@@ -174,8 +186,5 @@ pub fn step_scan(
         return None;
     }
     let at = 0.5 * (buf[k - 1].0 as f64 + buf[k].0 as f64);
-    Some((
-        start.0 as f64 + step.0 as f64 * at,
-        start.1 as f64 + step.1 as f64 * at,
-    ))
+    Some(position(start, step, at))
 }
