@@ -36,6 +36,16 @@ pub enum Zone {
     Edge(PlateEdge),
 }
 
+impl Zone {
+    /// The name used in files: `body`, or `edge-<edge>`.
+    pub fn name(self) -> String {
+        match self {
+            Zone::Body => "body".into(),
+            Zone::Edge(e) => format!("edge-{e}"),
+        }
+    }
+}
+
 /// One strip the probe must scan, in plate-frame metres.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ScanLine {

@@ -44,10 +44,7 @@ pub fn indications_csv(e: &Evaluation) -> String {
         "id,zone,x_mm,y_mm,depth_mm,extent_x_mm,extent_y_mm,area_mm2,amplitude_percent,back_wall_loss_percent,complete_loss,disposition\n",
     );
     for i in &e.indications {
-        let zone = match i.zone {
-            crate::pattern::Zone::Body => "body".to_string(),
-            crate::pattern::Zone::Edge(edge) => format!("edge-{edge}"),
-        };
+        let zone = i.zone.name();
         let _ = writeln!(
             s,
             "{},{zone},{:.1},{:.1},{},{:.1},{:.1},{:.0},{:.0},{:.0},{},{}",

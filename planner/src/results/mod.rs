@@ -396,7 +396,7 @@ pub fn to_json(e: &Evaluation) -> serde_json::Value {
             "amplitude_percent": r1(i.amplitude * 100.0),
             "back_wall_loss_percent": r1(i.back_wall_loss_percent),
             "complete_loss": i.complete_loss,
-            "zone": match i.zone { crate::pattern::Zone::Body => "body".to_string(), crate::pattern::Zone::Edge(e) => format!("edge-{e}") },
+            "zone": i.zone.name(),
             "samples": i.samples,
             "disposition": e.dispositions.get(i.id - 1).copied().unwrap_or("record"),
         })).collect::<Vec<_>>(),
