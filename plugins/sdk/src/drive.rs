@@ -51,6 +51,11 @@ pub trait Drive {
     fn estop(&mut self) -> Result<(), PluginError> {
         self.stop()
     }
+    /// Clears a latched fault, so that [`Drive::enable`] may bring the drive up again. Faults
+    /// never clear by themselves; only this call (the operator's decision) clears them.
+    fn reset(&mut self) -> Result<(), PluginError> {
+        Ok(())
+    }
     /// The drive's state.
     fn status(&mut self) -> DriveStatus {
         DriveStatus::Ready
