@@ -64,7 +64,8 @@ impl FrameMapCrawler {
 
     /// Latches a fault with `code`.
     pub fn fail(&mut self, code: i64) {
-        self.fault = Some(code);
+        // The first cause stays: what follows a fault is usually its consequence.
+        self.fault.get_or_insert(code);
         self.enabled = false;
     }
 

@@ -22,6 +22,7 @@ pub struct FrameMap {
     enabled: Option<bool>,
     up: bool,
     reset_pending: bool,
+    clearing: bool,
 }
 
 impl FrameMap {
@@ -41,6 +42,7 @@ impl FrameMap {
             enabled: None,
             up: false,
             reset_pending: false,
+            clearing: false,
         }
     }
 
@@ -99,6 +101,8 @@ impl Link for FrameMap {
         self.left = Unwrap::default();
         self.right = Unwrap::default();
         self.reset_pending = clear_faults;
+        self.clearing = clear_faults;
+        let mut last_pulse = io.now();
         let deadline = io.now() + Duration::from_millis(self.cfg.enable_timeout_ms as u64);
         let period = Duration::from_millis(10);
         let mut next_command = io.now();
@@ -128,6 +132,11 @@ impl Link for FrameMap {
             }
             if now >= next_command {
                 next_command = now + period;
+                // The reset is a pulse; repeat it while the crawler still reports the fault.
+                if self.clearing && self.fault.is_some() && now - last_pulse >= 10 * period {
+                    self.reset_pending = true;
+                    last_pulse = now;
+                }
                 // Powered but still while waiting: the e-stop flag is released only now.
                 let f = self.command_frame(Motion::Halt);
                 io.send(f)?;
@@ -140,6 +149,7 @@ impl Link for FrameMap {
             }
         }
         self.up = true;
+        self.clearing = false;
         Ok(())
     }
 
@@ -184,7 +194,7 @@ impl Link for FrameMap {
             let code = fb.fault_code.map_or(0, |c| c.value(d).round() as i64);
             if flag.get(d) {
                 self.fault = Some(code);
-                if self.up || !self.reset_pending {
+                if self.up || !self.clearing {
                     return Err(DriveFault::Crawler { code });
                 }
             } else {
