@@ -22,6 +22,7 @@ pub mod fault;
 pub mod frame;
 pub mod frame_map;
 pub mod memory;
+pub mod rig;
 pub mod sim;
 #[cfg(target_os = "linux")]
 pub mod socket;
