@@ -1,6 +1,7 @@
 //! Command-line parsing and dispatch; one module per subcommand. Errors are reported for
 //! people here, with anyhow; the library returns typed errors.
 
+mod drive;
 mod eval;
 mod localize;
 mod plan;
@@ -43,6 +44,8 @@ enum Command {
     Plugins(plugins::Args),
     /// Reproduce the paper's static and dynamic tests on the simulator.
     Eval(eval::Args),
+    /// Talk to the crawler's drives: `drive check` brings them up and reports them.
+    Drive(drive::Args),
     /// Write synthetic depth frames of the paper's static protocol, a camera file and the truth.
     Render(render::Args),
 }
@@ -60,6 +63,7 @@ pub fn main() -> ExitCode {
         Command::Eval(a) => eval::run(a),
         Command::Plugins(a) => plugins::run(a),
         Command::Report(a) => report::run(a),
+        Command::Drive(a) => drive::run(a),
     };
     match result {
         Ok(code) => code,

@@ -101,6 +101,29 @@ pub fn world(m: &Mission) -> World {
     })
 }
 
+/// What the mission says about the crawler that a CAN drive needs.
+pub fn crawler(m: &Mission) -> planner_scorpion2_can::Crawler {
+    planner_scorpion2_can::Crawler {
+        wheel_radius: m.crawler.wheel_radius,
+        counts_per_rev: m.crawler.encoder_counts_per_rev as f64,
+    }
+}
+
+/// The simulator's crawler under simulated CAN drives: their wheel speeds move it.
+struct WorldPlant(Rc<RefCell<World>>);
+
+impl planner_scorpion2_can::Plant for WorldPlant {
+    fn step(&mut self, left: f64, right: f64, dt: f64) {
+        self.0
+            .borrow_mut()
+            .step(planner_sdk::WheelSpeeds { left, right }, dt);
+    }
+
+    fn wheel_turns(&self) -> (f64, f64) {
+        self.0.borrow().wheel_turns()
+    }
+}
+
 /// Loads the plugin library a slot names and creates its instance from the slot's config.
 fn library<T>(
     m: &Mission,
@@ -162,6 +185,19 @@ pub fn build(m: &Mission) -> Result<Backends, BackendError> {
     };
     let drive: Box<dyn Drive> = match m.drive.plugin.as_str() {
         "sim" => Box::new(SimDrive::new(shared.clone())),
+        planner_scorpion2_can::NAME => planner_scorpion2_can::open(
+            &m.drive.config.to_string(),
+            crawler(m),
+            Some(Box::new(WorldPlant(shared.clone()))),
+        )
+        .map_err(|e| BackendError::Config {
+            slot: "drive",
+            name: m.drive.plugin.clone(),
+            message: match e {
+                planner_sdk::PluginError::Config(m) => m,
+                other => other.to_string(),
+            },
+        })?,
         other => Box::new(library(
             m,
             "drive",

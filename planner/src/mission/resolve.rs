@@ -16,6 +16,7 @@ pub fn resolve(raw: &MissionFile, stem: &str, c: &mut Checker<'_>) -> Option<Mis
     let pattern = pattern(&raw.pattern, &plate, &probe, c);
     let localization = localization(raw.localization.clone().unwrap_or_default(), c);
     let drive = plugin_ref(raw.drive.clone().unwrap_or_default(), "drive", "sim", c);
+    check_can_drive(&drive, c);
     let control = control(raw.control.clone().unwrap_or_default(), &crawler, c);
     let safety = safety(raw.safety.clone().unwrap_or_default(), c);
     let start = start(&raw.start, c);
@@ -283,6 +284,28 @@ fn plugin_ref(f: file::PluginFile, slot: &str, default: &str, c: &mut Checker<'_
         );
     }
     PluginRef { plugin, config }
+}
+
+/// The CAN drive's settings are checked with the mission, so that a wrong node id or an
+/// overlapping signal is reported at its line before anything is powered.
+fn check_can_drive(drive: &PluginRef, c: &mut Checker<'_>) {
+    if drive.plugin != planner_scorpion2_can::NAME {
+        return;
+    }
+    if let Err(e) = planner_scorpion2_can::Config::from_json(&drive.config.to_string()) {
+        // Messages of the form `path.to.field: what` name the field inside the config map.
+        match e.split_once(": ") {
+            Some((path, what))
+                if !path.is_empty()
+                    && path
+                        .chars()
+                        .all(|ch| ch.is_ascii_alphanumeric() || "._[]".contains(ch)) =>
+            {
+                c.fail(&format!("drive.config.{path}"), None, what)
+            }
+            _ => c.fail("drive.config", None, e),
+        }
+    }
 }
 
 fn localization(f: file::LocalizationFile, c: &mut Checker<'_>) -> LocalizationSpec {

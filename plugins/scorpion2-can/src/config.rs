@@ -30,6 +30,43 @@ pub struct SimDrives {
     /// The drives' encoder readings at power-on, counts (to exercise wrap-around).
     #[serde(default)]
     pub position_offset: i64,
+    /// A fault to inject, to rehearse how a mission ends when the drives fail.
+    #[serde(default)]
+    pub fault: Option<SimFault>,
+}
+
+/// What goes wrong with the simulated drives, and when.
+#[derive(Debug, Clone, Serialize, Deserialize, JsonSchema, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SimFault {
+    /// Time after enable, s.
+    pub after_s: f64,
+    /// What happens.
+    pub kind: SimFaultKind,
+    /// Which device: the CiA 402 node id (default: the first node); ignored for frame-map.
+    #[serde(default)]
+    pub node: Option<u8>,
+    /// Error code of an `emergency` (CiA 402) or the crawler's fault code (frame-map).
+    #[serde(default = "overcurrent")]
+    pub code: u16,
+}
+
+fn overcurrent() -> u16 {
+    0x2310
+}
+
+/// Injectable faults.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, JsonSchema, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum SimFaultKind {
+    /// The device stops sending and listening.
+    Quiet,
+    /// The device raises an emergency (or the crawler its fault flag).
+    Emergency,
+    /// The device power-cycles (CiA 402).
+    Reboot,
+    /// The planner's CAN controller goes bus-off.
+    BusOff,
 }
 
 impl Default for SimDrives {
@@ -38,6 +75,7 @@ impl Default for SimDrives {
             acceleration_mm_s2: acceleration(),
             quick_stop_deceleration_mm_s2: deceleration(),
             position_offset: 0,
+            fault: None,
         }
     }
 }
@@ -77,6 +115,12 @@ fn can0() -> String {
 impl Config {
     /// Parses the JSON text the host hands over and checks it; messages name the field.
     pub fn from_json(text: &str) -> Result<Config, String> {
+        if matches!(text.trim(), "" | "null") {
+            return Err(
+                "config: the scorpion2-can drive needs a config map (interface, profile and its section)"
+                    .into(),
+            );
+        }
         let c: Config = serde_json::from_str(text).map_err(|e| e.to_string())?;
         c.check()?;
         Ok(c)
@@ -116,6 +160,22 @@ impl Config {
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(format!("{name}: {v} must be a positive number"));
+            }
+        }
+        if let Some(f) = &s.fault {
+            if !(f.after_s.is_finite() && f.after_s >= 0.0) {
+                return Err(format!(
+                    "sim.fault.after_s: {} must be a time ≥ 0 s",
+                    f.after_s
+                ));
+            }
+            if let (Some(n), Some(c)) = (f.node, &self.cia402)
+                && !c.nodes.iter().any(|x| x.node_id == n)
+            {
+                return Err(format!("sim.fault.node: {n} is not one of cia402.nodes"));
+            }
+            if f.kind == SimFaultKind::Reboot && self.profile == ProfileName::FrameMap {
+                return Err("sim.fault.kind: reboot exists only for cia402 drives".into());
             }
         }
         Ok(())

@@ -112,6 +112,7 @@ pub struct Scorpion2 {
     origin: (f64, f64),
     stalled: u32,
     warnings: Vec<String>,
+    last: Motion,
 }
 
 impl Scorpion2 {
@@ -134,6 +135,7 @@ impl Scorpion2 {
             origin: (0.0, 0.0),
             stalled: 0,
             warnings: Vec::new(),
+            last: Motion::QuickStop,
         }
     }
 
@@ -217,7 +219,16 @@ impl Scorpion2 {
         }
     }
 
+    /// Sends the last cycle's commands again (keeps the drives' deadline fed while waiting).
+    pub fn repeat(&mut self) -> Result<(), PluginError> {
+        let r = self.drain();
+        self.check(r)?;
+        let r = self.cycle(self.last);
+        self.check(r)
+    }
+
     fn cycle(&mut self, motion: Motion) -> Result<(), DriveFault> {
+        self.last = motion;
         let mut io = Io {
             bus: self.bus.as_mut(),
             clock: self.clock.as_ref(),
@@ -273,6 +284,7 @@ impl Drive for Scorpion2 {
             return Err(PluginError::Init(f.to_string()));
         }
         self.mode = Mode::Running;
+        self.last = Motion::Run(0.0, 0.0);
         self.origin = self.link.wheel_turns();
         Ok(())
     }

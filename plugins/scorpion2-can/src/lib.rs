@@ -50,6 +50,62 @@ pub struct Crawler {
     pub counts_per_rev: f64,
 }
 
+/// How often [`Inspect::settle`] repeats the command.
+const SETTLE_CYCLE: std::time::Duration = std::time::Duration::from_millis(20);
+
+/// A CAN drive that can show its nodes: what `planner drive check` needs beyond driving.
+pub trait Inspect: Drive {
+    /// The nodes' states and feedback.
+    fn report(&self) -> Vec<NodeReport>;
+    /// Lets `d` pass repeating the last command every cycle, taking in feedback and running
+    /// the watchdogs (real time on a real bus, simulated time on `interface: sim`).
+    fn settle(&mut self, d: std::time::Duration) -> Result<(), PluginError>;
+    /// Bus warnings seen (error-passive, controller restarts).
+    fn warnings(&self) -> Vec<String>;
+}
+
+impl Inspect for Scorpion2 {
+    fn report(&self) -> Vec<NodeReport> {
+        Scorpion2::report(self)
+    }
+
+    fn settle(&mut self, d: std::time::Duration) -> Result<(), PluginError> {
+        let mut left = d;
+        while !left.is_zero() {
+            let step = left.min(SETTLE_CYCLE);
+            self.wait(step)?;
+            self.repeat()?;
+            left -= step;
+        }
+        Ok(())
+    }
+
+    fn warnings(&self) -> Vec<String> {
+        Scorpion2::warnings(self).to_vec()
+    }
+}
+
+impl Inspect for Simulated {
+    fn report(&self) -> Vec<NodeReport> {
+        self.driver.report()
+    }
+
+    fn settle(&mut self, d: std::time::Duration) -> Result<(), PluginError> {
+        let mut left = d;
+        while !left.is_zero() {
+            let step = left.min(SETTLE_CYCLE);
+            self.pass(step);
+            self.driver.repeat()?;
+            left -= step;
+        }
+        Ok(())
+    }
+
+    fn warnings(&self) -> Vec<String> {
+        self.driver.warnings().to_vec()
+    }
+}
+
 /// The driver on a SocketCAN interface.
 #[cfg(target_os = "linux")]
 pub fn on_socket(cfg: &Config, crawler: Crawler) -> Result<Scorpion2, PluginError> {
@@ -69,7 +125,7 @@ pub fn open(
     config_json: &str,
     crawler: Crawler,
     plant: Option<Box<dyn Plant>>,
-) -> Result<Box<dyn Drive>, PluginError> {
+) -> Result<Box<dyn Inspect>, PluginError> {
     let cfg = Config::from_json(config_json).map_err(PluginError::Config)?;
     if cfg.interface == "sim" {
         return Ok(Box::new(Simulated::new(&cfg, crawler, plant)));

@@ -189,6 +189,12 @@ impl MemoryBus {
         f(d)
     }
 
+    /// Runs `f` on device `n`, whatever its type.
+    pub fn with_any_device<R>(&self, n: usize, f: impl FnOnce(&mut dyn Any) -> R) -> R {
+        let mut h = self.0.borrow_mut();
+        f(h.devices[n].as_any_mut())
+    }
+
     /// Takes the controller off the bus (error frame to the host, sends fail) or puts it back.
     pub fn set_bus_off(&self, off: bool) {
         let mut h = self.0.borrow_mut();

@@ -5,8 +5,8 @@
 use crate::Crawler;
 use crate::cia402::device::{Cia402Device, DriveSpec};
 use crate::cia402::link::Cia402;
-use crate::config::{Config, ProfileName};
-use crate::driver::{Link, NodeReport, Scorpion2};
+use crate::config::{Config, ProfileName, SimFault, SimFaultKind};
+use crate::driver::{Link, Scorpion2};
 use crate::frame_map::device::FrameMapCrawler;
 use crate::frame_map::link::FrameMap;
 use crate::memory::{IdealWheels, MemoryBus, Plant};
@@ -71,6 +71,8 @@ pub struct Simulated {
     pub driver: Scorpion2,
     /// The bus (a handle onto the same bus the driver uses).
     pub bus: MemoryBus,
+    fault: Option<(SimFault, usize)>,
+    since_enable: Option<f64>,
 }
 
 impl Simulated {
@@ -83,12 +85,58 @@ impl Simulated {
             link(cfg, crawler),
             crawler.counts_per_rev,
         );
-        Simulated { driver, bus }
+        let fault = cfg.sim.fault.clone().map(|f| {
+            let device = match (&cfg.cia402, f.node) {
+                (Some(c), Some(n)) => c.nodes.iter().position(|x| x.node_id == n).unwrap_or(0),
+                _ => 0,
+            };
+            (f, device)
+        });
+        Simulated {
+            driver,
+            bus,
+            fault,
+            since_enable: None,
+        }
     }
 
-    /// The nodes' states.
-    pub fn report(&self) -> Vec<NodeReport> {
-        self.driver.report()
+    /// Lets `d` pass on the bus, injecting the configured fault when its time comes.
+    pub fn pass(&mut self, d: Duration) {
+        self.bus.advance(d);
+        self.inject(d.as_secs_f64());
+    }
+
+    /// Injects the configured fault once its time has come.
+    fn inject(&mut self, dt: f64) {
+        let Some(t) = self.since_enable.as_mut() else {
+            return;
+        };
+        *t += dt;
+        let t = *t;
+        let Some((f, n)) = self.fault.take_if(|(f, _)| t >= f.after_s) else {
+            return;
+        };
+        let is_cia = self
+            .bus
+            .with_any_device(n, |d| d.downcast_mut::<Cia402Device>().is_some());
+        match (f.kind, is_cia) {
+            (SimFaultKind::BusOff, _) => self.bus.set_bus_off(true),
+            (SimFaultKind::Quiet, true) => {
+                self.bus.with_device(n, |d: &mut Cia402Device| d.go_quiet())
+            }
+            (SimFaultKind::Emergency, true) => self
+                .bus
+                .with_device(n, |d: &mut Cia402Device| d.emergency(f.code)),
+            (SimFaultKind::Reboot, true) => {
+                self.bus.with_device(n, |d: &mut Cia402Device| d.reboot())
+            }
+            (SimFaultKind::Quiet, false) => self
+                .bus
+                .with_device(n, |d: &mut FrameMapCrawler| d.go_quiet()),
+            (_, false) => self
+                .bus
+                .with_device(n, |d: &mut FrameMapCrawler| d.fail(f.code as i64)),
+        }
     }
 }
 
@@ -98,12 +146,14 @@ impl Drive for Simulated {
     }
 
     fn enable(&mut self) -> Result<(), PluginError> {
-        self.driver.enable()
+        self.driver.enable()?;
+        self.since_enable.get_or_insert(0.0);
+        Ok(())
     }
 
     fn command(&mut self, speeds: WheelSpeeds, dt: f64) -> Result<(), PluginError> {
         if dt.is_finite() && dt > 0.0 {
-            self.bus.advance(Duration::from_secs_f64(dt));
+            self.pass(Duration::from_secs_f64(dt));
         }
         self.driver.command(speeds, dt)
     }

@@ -148,6 +148,11 @@ impl World {
         self.time += dt;
     }
 
+    /// Wheel revolutions (left, right) since the start, unquantised.
+    pub fn wheel_turns(&self) -> (Real, Real) {
+        self.wheel_turns
+    }
+
     /// Holds still (time passes without motion is the executor's business).
     pub fn hold(&mut self) {}
 

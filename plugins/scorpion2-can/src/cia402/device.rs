@@ -349,6 +349,8 @@ impl Device for Cia402Device {
         if self.quiet || !self.booted || frame.extended {
             return;
         }
+        // An emergency raised since the last tick goes out before any answer, as on a drive.
+        out.append(&mut self.pending);
         let node = self.spec.node as u32;
         let d = frame.data();
         match frame.id {

@@ -1,0 +1,104 @@
+# yaml-language-server: $schema=mission.schema.json
+# The paper's receipt inspection (as receipt-2x1-steel.yaml) driven through the Scorpion 2 CAN
+# back end, with CiA 402 (CANopen velocity mode) drives. Check a new crawler first with
+# `planner drive check missions/scorpion2-cia402.yaml` (spins nothing unless asked with --spin).
+name: scorpion2-cia402
+description: Receipt grid on the 2 × 1 m plate, drive over CAN (cia402 profile).
+
+plate:
+  id: P-2024-0117
+  length_mm: 2000
+  width_mm: 1000
+  thickness_mm: 12
+  material: steel
+  grade: S355J2+N
+  heat_number: H-58213
+
+pattern:
+  preset: receipt-grid
+  line_ratios: [0.25, 0.5, 0.75]
+  edge_offset_mm: 50
+  gauge_ratios: [0.25, 0.5, 0.75]
+  min_coverage_percent: 10
+
+crawler:
+  model: scorpion-2
+  footprint_length_mm: 280
+  footprint_width_mm: 220
+  track_width_mm: 200
+  wheel_radius_mm: 30
+  encoder_counts_per_rev: 1024
+  max_speed_mm_s: 100
+  camera:
+    intrinsics: {width: 848, height: 480, fx: 426.0, fy: 426.0, ppx: 424.0, ppy: 240.0, depth_scale: 0.001}
+    mount: {x_mm: 50, y_mm: 0, z_mm: 300, pitch_deg: 30, roll_deg: 0, yaw_deg: 0}
+    max_range_mm: 2000
+
+localization:
+  plugin: depth-edge
+  config: {mode: robust}
+
+drive:
+  plugin: scorpion2-can
+  config:
+    # On the crawler: the SocketCAN interface (`ip link set can0 up type can bitrate 500000
+    # restart-ms 100`). `sim` puts simulated CiA 402 drives on an in-memory bus instead, moving
+    # the simulator's crawler, so this mission runs anywhere.
+    interface: sim
+    profile: cia402
+    cia402:
+      # One CANopen drive per side; the right motor is mounted mirrored.
+      nodes:
+        - {node_id: 1, side: left}
+        - {node_id: 2, side: right, invert: true}
+        # A drive with a gearbox and its own encoder would say, for example:
+        # - {node_id: 3, side: left, gear_ratio: 50, counts_per_rev: 4096, velocity_unit: rpm}
+      host_node: 127            # the planner's heartbeat is 0x77F
+      heartbeat_ms: 100         # the planner's and every drive's heartbeat period (0x1017)
+      heartbeat_timeout_ms: 350 # either side missing this long is a fault (0x1016 on the drives)
+      command_timeout_ms: 250   # the drives stop if commands stop for this long (0x1400:05)
+      sdo_timeout_ms: 200
+      enable_timeout_ms: 2000
+      reset_on_start: true      # NMT reset communication, then wait for each boot-up
+      map_pdos: true            # RPDO1 controlword + target velocity; TPDO1 statusword + position; TPDO2 velocity
+      # Vendor settings written to each node at bring-up go in its `sdo:` list:
+      # - {node_id: 1, side: left, sdo: [{index: 0x6073, sub: 0, value: 3000, size: 2}]}
+
+probe:
+  plugin: sim-ut
+  footprint_width_mm: 30
+  # On an arm to the crawler's right, so that the edge lines can be scanned with the
+  # footprint well clear of the edge.
+  x_mm: 0
+  y_mm: -200
+  gauge_dwell_s: 3
+
+control:
+  lookahead_mm: 150
+  set_speed_mm_s: 40
+  kp_mm_s_per_deg: 15
+  rate_hz: 10
+
+safety:
+  min_edge_clearance_mm: 20
+  slow_after_refused_frames: 5
+  stop_after_refused_frames: 15
+
+start:
+  corner: south-west
+  edge: south
+  offset_mm: 200
+  distance_to_edge_ahead_mm: 1400
+
+
+simulation:
+  seed: 1
+  profile: steel-240lux
+  pitch_error_deg: 0.5
+  roll_error_deg: -0.3
+  motor_mismatch_percent: 1
+  slip_percent: 0.5
+  thickness_variation_mm: 0.1
+  defects:
+    - {kind: lamination, x_mm: 1200, y_mm: 500, diameter_mm: 40, depth_mm: 6}
+    - {kind: inclusion, x_mm: 700, y_mm: 250, diameter_mm: 10, depth_mm: 4}
