@@ -415,6 +415,14 @@ impl Drive for LibDrive {
         // SAFETY: the ABI's drive contract.
         self.call(|vt, this, err| unsafe { (vt.estop)(this, err) })
     }
+
+    fn reset(&mut self) -> Result<(), PluginError> {
+        Err(PluginError::Runtime(format!(
+            "{}: plugin ABI {} has no drive reset; restart the planner to clear the plugin's fault",
+            self.name(),
+            planner_sdk::abi::ABI_VERSION
+        )))
+    }
 }
 
 /// A probe from a plugin library.

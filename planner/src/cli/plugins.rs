@@ -127,24 +127,37 @@ fn new_plugin(
 }
 
 /// (name, kind, docs, schema) of the built-ins.
-const BUILTINS: &[(&str, &str, &str, &str)] = &[
+type Builtin = (&'static str, &'static str, &'static str, fn() -> String);
+
+const BUILTINS: &[Builtin] = &[
     (
         "depth-edge",
         "localization",
         "Depth-edge localization: distance and skew to the parallel plate edge and distance to the edge ahead from one depth frame; robust mode (default) or the paper's raster.",
-        r#"{"type": "object", "properties": {"mode": {"enum": ["robust", "paper"]}, "raster_start_mm": {"type": "number"}, "segment_mm": {"type": "number"}, "segments": {"type": "integer"}, "section_mm": {"type": "number"}, "lateral_range_mm": {"type": "number"}, "search_mm": {"type": "number"}, "perpendicular_start_mm": {"type": "number"}, "perpendicular_segment_mm": {"type": "number"}, "perpendicular_segments": {"type": "integer"}, "perpendicular_range_mm": {"type": "number"}, "max_range_mm": {"type": "number"}, "max_tilt_deg": {"type": "number"}, "min_edge_points": {"type": "integer"}, "min_ahead_points": {"type": "integer"}, "max_line_residual_mm": {"type": "number"}, "max_missing_fraction": {"type": "number"}, "min_inlier_fraction": {"type": "number"}}, "additionalProperties": false}"#,
+        || {
+            r#"{"type": "object", "properties": {"mode": {"enum": ["robust", "paper"]}, "raster_start_mm": {"type": "number"}, "segment_mm": {"type": "number"}, "segments": {"type": "integer"}, "section_mm": {"type": "number"}, "lateral_range_mm": {"type": "number"}, "search_mm": {"type": "number"}, "perpendicular_start_mm": {"type": "number"}, "perpendicular_segment_mm": {"type": "number"}, "perpendicular_segments": {"type": "integer"}, "perpendicular_range_mm": {"type": "number"}, "max_range_mm": {"type": "number"}, "max_tilt_deg": {"type": "number"}, "min_edge_points": {"type": "integer"}, "min_ahead_points": {"type": "integer"}, "max_line_residual_mm": {"type": "number"}, "max_missing_fraction": {"type": "number"}, "min_inlier_fraction": {"type": "number"}}, "additionalProperties": false}"#.to_string()
+        },
     ),
     (
         "sim",
         "drive",
         "The simulator's 4-wheel differential drive (world set in the mission's `simulation` section).",
-        r#"{"type": "object"}"#,
+        || r#"{"type": "object"}"#.to_string(),
+    ),
+    (
+        planner_scorpion2_can::NAME,
+        "drive",
+        "The Scorpion 2 (or any two-sided crawler) over SocketCAN: profile cia402 (CANopen drives in profile velocity mode) or frame-map (frames described signal by signal); heartbeats both ways, command deadline, latched faults, quick stop; interface sim for simulated drives.",
+        || {
+            serde_json::to_string_pretty(&schemars::schema_for!(planner_scorpion2_can::Config))
+                .expect("a schema serialises")
+        },
     ),
     (
         "sim-ut",
         "probe",
         "The simulator's ultrasonic probe: spot thickness and line-scan indications over the world's flaws.",
-        r#"{"type": "object"}"#,
+        || r#"{"type": "object"}"#.to_string(),
     ),
 ];
 
@@ -201,7 +214,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
         Sub::Info { name } => {
             if let Some((n, kind, docs, schema)) = BUILTINS.iter().find(|b| b.0 == name) {
                 super::out(&format!(
-                    "{n} ({kind}, built in, ABI {ABI_VERSION})\n{docs}\nconfig schema:\n{schema}"
+                    "{n} ({kind}, built in, ABI {ABI_VERSION})\n{docs}\nconfig schema:\n{}",
+                    schema()
                 ))?;
             } else {
                 let path = planner::plugin_host::locate(&name, None, "depth-edge, sim, sim-ut")?;
