@@ -81,6 +81,18 @@ fn bring_up_resets_configures_starts_and_enables_every_node() {
     let start = pos("000#0100");
     assert!(hb < consumer && consumer < mode && mode < deadline && deadline < start);
     assert!(pos("602#2B17100064000000") < start);
+    // RPDO1 remapped the CiA 301 way: invalidated, cleared, entries, count, type, valid again.
+    let rpdo = [
+        "601#2300140101020080",
+        "601#2F00160000000000",
+        "601#2301160110004060",
+        "601#230216012000FF60",
+        "601#2F00160002000000",
+        "601#2F001402FF000000",
+        "601#2300140101020000",
+    ]
+    .map(pos);
+    assert!(rpdo.windows(2).all(|w| w[0] < w[1]), "{rpdo:?}");
     // The state machine was walked by controlwords: shutdown, switch on, enable operation.
     for dev in 0..2 {
         let cws = s

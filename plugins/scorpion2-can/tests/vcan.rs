@@ -18,6 +18,11 @@ use planner_sdk::{Drive, WheelSpeeds};
 use serde_json::json;
 use std::time::{Duration, Instant};
 
+const FORWARD: WheelSpeeds = WheelSpeeds {
+    left: 0.1,
+    right: 0.1,
+};
+
 const CRAWLER: Crawler = Crawler {
     wheel_radius: 0.03,
     counts_per_rev: 1024.0,
@@ -85,6 +90,14 @@ fn listen(sniffer: &mut SocketBus, d: Duration) -> Vec<(Instant, Frame)> {
     v
 }
 
+/// The simulated drives on the rig and the driver enabled against them.
+fn up() -> (Rig, planner_scorpion2_can::Scorpion2) {
+    let rig = drives();
+    let mut d = planner_scorpion2_can::on_socket(&cia402_config(), CRAWLER).unwrap();
+    d.enable().expect("bring-up over vcan");
+    (rig, d)
+}
+
 fn run(d: &mut dyn Drive, w: WheelSpeeds, dur: Duration) -> Result<(), String> {
     let end = Instant::now() + dur;
     while Instant::now() < end {
@@ -98,10 +111,8 @@ fn run(d: &mut dyn Drive, w: WheelSpeeds, dur: Duration) -> Result<(), String> {
 #[test]
 #[ignore = "needs a vcan interface: PLANNER_VCAN=vcan0 and --ignored"]
 fn cia402_bring_up_and_wire_bytes_through_the_kernel() {
-    let rig = drives();
+    let (rig, mut d) = up();
     let mut sniffer = open();
-    let mut d = planner_scorpion2_can::on_socket(&cia402_config(), CRAWLER).unwrap();
-    d.enable().expect("bring-up over vcan");
     for n in 0..2 {
         assert_eq!(
             rig.with_device(n, |x: &mut Cia402Device| x.state()),
@@ -125,15 +136,7 @@ fn cia402_bring_up_and_wire_bytes_through_the_kernel() {
     assert!(heard.contains(&"202#0F00F0FEFFFF".to_string()), "{heard:?}");
     assert!(heard.contains(&"080#".to_string()), "{heard:?}");
     // Feedback comes back through the socket: the wheels turn and the encoders count.
-    run(
-        &mut d,
-        WheelSpeeds {
-            left: 0.1,
-            right: 0.1,
-        },
-        Duration::from_millis(600),
-    )
-    .unwrap();
+    run(&mut d, FORWARD, Duration::from_millis(600)).unwrap();
     let e = d.encoders().unwrap();
     assert!(e.left > 150 && e.right > 150, "{e:?}");
     d.estop().unwrap();
@@ -142,10 +145,8 @@ fn cia402_bring_up_and_wire_bytes_through_the_kernel() {
 #[test]
 #[ignore = "needs a vcan interface: PLANNER_VCAN=vcan0 and --ignored"]
 fn heartbeats_keep_their_period_on_the_wire() {
-    let _rig = drives();
+    let (_rig, mut d) = up();
     let mut sniffer = open();
-    let mut d = planner_scorpion2_can::on_socket(&cia402_config(), CRAWLER).unwrap();
-    d.enable().unwrap();
     let end = Instant::now() + Duration::from_millis(1000);
     let mut host = Vec::new();
     let mut node1 = Vec::new();
@@ -177,29 +178,11 @@ fn heartbeats_keep_their_period_on_the_wire() {
 #[test]
 #[ignore = "needs a vcan interface: PLANNER_VCAN=vcan0 and --ignored"]
 fn a_node_going_quiet_is_caught_in_real_time() {
-    let rig = drives();
-    let mut d = planner_scorpion2_can::on_socket(&cia402_config(), CRAWLER).unwrap();
-    d.enable().unwrap();
-    run(
-        &mut d,
-        WheelSpeeds {
-            left: 0.1,
-            right: 0.1,
-        },
-        Duration::from_millis(200),
-    )
-    .unwrap();
+    let (rig, mut d) = up();
+    run(&mut d, FORWARD, Duration::from_millis(200)).unwrap();
     rig.with_device(1, |x: &mut Cia402Device| x.go_quiet());
     let t0 = Instant::now();
-    let e = run(
-        &mut d,
-        WheelSpeeds {
-            left: 0.1,
-            right: 0.1,
-        },
-        Duration::from_secs(2),
-    )
-    .unwrap_err();
+    let e = run(&mut d, FORWARD, Duration::from_secs(2)).unwrap_err();
     let took = t0.elapsed().as_millis();
     assert!(e.contains("node 2 (right) went quiet"), "{e}");
     assert!(
@@ -213,18 +196,8 @@ fn a_node_going_quiet_is_caught_in_real_time() {
 #[test]
 #[ignore = "needs a vcan interface: PLANNER_VCAN=vcan0 and --ignored"]
 fn the_drives_stop_when_the_planner_dies() {
-    let rig = drives();
-    let mut d = planner_scorpion2_can::on_socket(&cia402_config(), CRAWLER).unwrap();
-    d.enable().unwrap();
-    run(
-        &mut d,
-        WheelSpeeds {
-            left: 0.1,
-            right: 0.1,
-        },
-        Duration::from_millis(300),
-    )
-    .unwrap();
+    let (rig, mut d) = up();
+    run(&mut d, FORWARD, Duration::from_millis(300)).unwrap();
     assert!(rig.with_device(0, |x: &mut Cia402Device| x.velocity()) > 400.0);
     drop(d); // no heartbeat, no commands, no goodbye
     std::thread::sleep(Duration::from_millis(600));
@@ -292,15 +265,7 @@ fn frame_map_through_the_kernel() {
         "{}",
         cmd.1
     );
-    run(
-        &mut d,
-        WheelSpeeds {
-            left: 0.1,
-            right: 0.1,
-        },
-        Duration::from_millis(500),
-    )
-    .unwrap();
+    run(&mut d, FORWARD, Duration::from_millis(500)).unwrap();
     let e = d.encoders().unwrap();
     assert!(e.left > 100 && e.right > 100, "{e:?}");
     assert!(

@@ -376,29 +376,23 @@ impl Cia402 {
             w(0x6060, 0, 3, 1),
         ];
         if c.map_pdos {
-            let disable = 0x8000_0000;
-            v.extend([
-                w(0x1400, 1, disable | (cob::RPDO1 + n), 4),
-                w(0x1600, 0, 0, 1),
-                w(0x1600, 1, 0x6040_0010, 4),
-                w(0x1600, 2, 0x60FF_0020, 4),
-                w(0x1600, 0, 2, 1),
-                w(0x1400, 2, 0xFF, 1),
-                w(0x1400, 1, cob::RPDO1 + n, 4),
-                w(0x1800, 1, disable | (cob::TPDO1 + n), 4),
-                w(0x1A00, 0, 0, 1),
-                w(0x1A00, 1, 0x6041_0010, 4),
-                w(0x1A00, 2, 0x6064_0020, 4),
-                w(0x1A00, 0, 2, 1),
-                w(0x1800, 2, 1, 1),
-                w(0x1800, 1, cob::TPDO1 + n, 4),
-                w(0x1801, 1, disable | (cob::TPDO2 + n), 4),
-                w(0x1A01, 0, 0, 1),
-                w(0x1A01, 1, 0x606C_0020, 4),
-                w(0x1A01, 0, 1, 1),
-                w(0x1801, 2, 1, 1),
-                w(0x1801, 1, cob::TPDO2 + n, 4),
-            ]);
+            // CiA 301 §7.5.2: invalidate the PDO, clear its mapping, write the entries, set
+            // their count, set the transmission type, validate the PDO again.
+            let mut pdo = |comm: u16, cob_id: u32, entries: &[u32], transmission: u32| {
+                let mapping = comm + 0x200;
+                v.push(w(comm, 1, 0x8000_0000 | cob_id, 4));
+                v.push(w(mapping, 0, 0, 1));
+                for (k, e) in entries.iter().enumerate() {
+                    v.push(w(mapping, k as u8 + 1, *e, 4));
+                }
+                v.push(w(mapping, 0, entries.len() as u32, 1));
+                v.push(w(comm, 2, transmission, 1));
+                v.push(w(comm, 1, cob_id, 4));
+            };
+            // RPDO1 acts on arrival (type 0xFF); the TPDOs answer every SYNC (type 1).
+            pdo(0x1400, cob::RPDO1 + n, &[0x6040_0010, 0x60FF_0020], 0xFF);
+            pdo(0x1800, cob::TPDO1 + n, &[0x6041_0010, 0x6064_0020], 1);
+            pdo(0x1801, cob::TPDO2 + n, &[0x606C_0020], 1);
         }
         v.push(w(0x1400, 5, c.command_timeout_ms as u32, 2));
         if let Some(a) = c.profile_acceleration {
