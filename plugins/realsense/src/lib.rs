@@ -1,0 +1,37 @@
+//! Frame source `realsense`: depth frames from an Intel RealSense D435/D435i, live or played back
+//! from a `.bag` recording, with intrinsics and depth scale from the device.
+//!
+//! The camera code needs librealsense2 and sits behind the cargo feature `realsense`; without
+//! it the configuration is still parsed and checked (so missions validate anywhere) and opening
+//! the source says how to build with the camera.
+
+#[cfg(feature = "realsense")]
+pub mod camera;
+pub mod config;
+
+pub use config::RealsenseConfig;
+
+use planner_sdk::{FrameSource, PluginError};
+
+/// The source's name in missions.
+pub const NAME: &str = "realsense";
+
+/// Whether this build can talk to a camera.
+pub const AVAILABLE: bool = cfg!(feature = "realsense");
+
+/// The frame source `cfg` describes (checked first: a missing recording is named before the
+/// SDK is touched).
+pub fn open(cfg: RealsenseConfig) -> Result<Box<dyn FrameSource>, PluginError> {
+    cfg.check().map_err(PluginError::Config)?;
+    #[cfg(feature = "realsense")]
+    {
+        Ok(Box::new(camera::RealsenseSource::new(cfg)?))
+    }
+    #[cfg(not(feature = "realsense"))]
+    {
+        Err(PluginError::Init(
+            "this planner was built without RealSense support: rebuild it with `--features realsense` (librealsense2 needed; see the README)"
+                .into(),
+        ))
+    }
+}
