@@ -319,3 +319,25 @@ fn ctrl_c_is_the_e_stop_and_keeps_the_records() {
     assert_eq!(s["stop"]["kind"], "e-stop");
     assert!(csv_rows(&track).len() >= 49);
 }
+
+#[test]
+fn a_missing_realsense_recording_is_named_before_anything_starts() {
+    let text = std::fs::read_to_string(root().join("missions/receipt-2x1-steel.yaml")).unwrap();
+    let text = text.replace(
+        "  config: {mode: robust}\n",
+        "  config: {mode: robust}\n  source: {realsense: {file: recordings/missing.bag}}\n",
+    );
+    let dir = out_dir("rs-missing-mission");
+    std::fs::create_dir_all(&dir).unwrap();
+    let m = dir.join("m.yaml");
+    std::fs::write(&m, text).unwrap();
+    let out = out_dir("rs-missing");
+    let o = run(&m, &out);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("localization.source") && err.contains("recordings/missing.bag"),
+        "{err}"
+    );
+    assert!(!out.join("summary.json").exists(), "nothing ran");
+}

@@ -6,8 +6,8 @@ use planner::camera_file;
 use planner::depth_png;
 use planner_depth_edge::{Config, DepthEdge, Mode};
 use planner_sdk::{
-    DepthFrame, EdgeEstimate, EdgeSide, EstimateQuality, Localization, LocalizationContext,
-    Localizer,
+    DepthFrame, EdgeEstimate, EdgeSide, EstimateQuality, Intrinsics, Localization,
+    LocalizationContext, Localizer,
 };
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
@@ -48,8 +48,13 @@ pub struct Args {
     /// One JSON object per line per frame instead of a table.
     #[arg(long)]
     json: bool,
+    /// A RealSense recording (`.bag`) to localize on instead of PNG frames; its intrinsics and
+    /// depth scale replace the camera file's (whose mount is still used). Needs a build with
+    /// the `realsense` feature.
+    #[arg(long, value_name = "FILE.bag", conflicts_with = "frames")]
+    bag: Option<PathBuf>,
     /// Depth frames (16-bit PNG) or folders of them.
-    #[arg(required = true, value_name = "FRAME")]
+    #[arg(required_unless_present = "bag", value_name = "FRAME")]
     frames: Vec<PathBuf>,
 }
 
@@ -145,8 +150,18 @@ pub fn run(a: Args) -> Result<ExitCode> {
         Side::Left => EdgeSide::Left,
         Side::Right => EdgeSide::Right,
     };
-    let frames = frame_list(&a.frames)?;
-    let k = camera.intrinsics;
+    // The recording is opened first, so that a bad one fails before any output.
+    let mut bag_source = match &a.bag {
+        None => None,
+        Some(bag) => {
+            let mut src =
+                planner_realsense::open(planner_realsense::RealsenseConfig::playback(bag))
+                    .map_err(|e| anyhow::anyhow!("--bag {}: {e}", bag.display()))?;
+            src.start()
+                .map_err(|e| anyhow::anyhow!("--bag {}: {e}", bag.display()))?;
+            Some((bag, src))
+        }
+    };
     let mut previous: Option<EdgeEstimate> = None;
     if !a.json {
         super::out(&format!(
@@ -154,44 +169,33 @@ pub fn run(a: Args) -> Result<ExitCode> {
             "frame", "parallel mm", "skew °", "ahead mm", "points", "resid mm"
         ))?;
     }
-    for path in &frames {
-        let name = name_of(path);
-        let result = match depth_png::read(path) {
-            Err(e) => Err(e.to_string()),
-            Ok(img) if img.width != k.width || img.height != k.height => Err(format!(
-                "{}: frame is {}×{}, the camera file says {}×{}",
-                path.display(),
-                img.width,
-                img.height,
-                k.width,
-                k.height
-            )),
-            Ok(img) => {
-                let frame = DepthFrame {
-                    data: &img.data,
-                    intrinsics: &k,
-                    time_s: 0.0,
-                };
-                let ctx = LocalizationContext {
-                    mount: &camera.mount,
-                    plate_thickness: a.thickness_mm / 1000.0,
-                    edge_side: side,
-                    raster_start: None,
-                    previous: if a.independent {
-                        None
-                    } else {
-                        previous.as_ref()
-                    },
-                };
-                loc.localize(&frame, &ctx)
-                    .map_err(|e| format!("{}: localizer fault: {e}", path.display()))
-            }
-        };
+    // One frame through the localizer: its JSON line and its table row.
+    let mut one = |name: &str, frame: Result<(&[u16], &Intrinsics), String>| -> Result<()> {
+        let result = frame.and_then(|(data, k)| {
+            let frame = DepthFrame {
+                data,
+                intrinsics: k,
+                time_s: 0.0,
+            };
+            let ctx = LocalizationContext {
+                mount: &camera.mount,
+                plate_thickness: a.thickness_mm / 1000.0,
+                edge_side: side,
+                raster_start: None,
+                previous: if a.independent {
+                    None
+                } else {
+                    previous.as_ref()
+                },
+            };
+            loc.localize(&frame, &ctx)
+                .map_err(|e| format!("{name}: localizer fault: {e}"))
+        });
         let (json, row) = match &result {
             Ok(Localization::Estimate(e)) => {
                 previous = Some(*e);
                 (
-                    estimate_json(&name, e),
+                    estimate_json(name, e),
                     format!(
                         "{:<28} {:>12.1} {:>9.3} {:>12} {:>7} {:>9.2}  ok",
                         name,
@@ -205,14 +209,14 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 )
             }
             Ok(Localization::Refused(r)) => (
-                refused_json(&name, &r.reason, r.quality.as_ref()),
+                refused_json(name, &r.reason, r.quality.as_ref()),
                 format!(
                     "{:<28} {:>12} {:>9} {:>12} {:>7} {:>9}  refused: {}",
                     name, "-", "-", "-", "-", "-", r.reason
                 ),
             ),
             Err(reason) => (
-                refused_json(&name, reason, None),
+                refused_json(name, reason, None),
                 format!(
                     "{:<28} {:>12} {:>9} {:>12} {:>7} {:>9}  refused: {reason}",
                     name, "-", "-", "-", "-", "-"
@@ -220,6 +224,47 @@ pub fn run(a: Args) -> Result<ExitCode> {
             ),
         };
         super::out(&if a.json { json.to_string() } else { row })?;
+        Ok(())
+    };
+    if let Some((bag, src)) = &mut bag_source {
+        let file = name_of(bag);
+        let mut n = 0u64;
+        loop {
+            let k = src.intrinsics();
+            let frame = src
+                .frame(0.0)
+                .map_err(|e| anyhow::anyhow!("--bag {}: {e}", bag.display()))?;
+            let Some(data) = frame else { break };
+            n += 1;
+            one(&format!("{file}#{n}"), Ok((data, &k)))?;
+        }
+        let _ = src.stop();
+        if n == 0 {
+            bail!(
+                "--bag {}: the recording holds no depth frame",
+                bag.display()
+            );
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    let k = camera.intrinsics;
+    for path in &frame_list(&a.frames)? {
+        let name = name_of(path);
+        match depth_png::read(path) {
+            Err(e) => one(&name, Err(e.to_string()))?,
+            Ok(img) if img.width != k.width || img.height != k.height => one(
+                &name,
+                Err(format!(
+                    "{}: frame is {}×{}, the camera file says {}×{}",
+                    path.display(),
+                    img.width,
+                    img.height,
+                    k.width,
+                    k.height
+                )),
+            )?,
+            Ok(img) => one(&name, Ok((&img.data, &k)))?,
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

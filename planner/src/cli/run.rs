@@ -25,6 +25,10 @@ pub struct Args {
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
+    /// Record what the RealSense camera sees to this `.bag` file as well (live camera only), so
+    /// that `planner localize --bag` can re-run the localizer on exactly those frames.
+    #[arg(long, value_name = "FILE.bag")]
+    record: Option<PathBuf>,
 }
 
 /// UTC date and time from the system clock, as `YYYYMMDD-HHMMSS` and ISO 8601.
@@ -52,7 +56,24 @@ pub fn utc_now() -> (String, String) {
 }
 
 pub fn run(a: Args) -> Result<ExitCode> {
-    let m = planner::load(&a.mission)?;
+    let mut m = planner::load(&a.mission)?;
+    if let Some(r) = &a.record {
+        match &mut m.localization.source {
+            planner::mission::model::SourceSpec::Realsense(c) if c.file.is_none() => {
+                // Relative to where the command runs, like --out.
+                c.record = Some(std::path::absolute(r).unwrap_or_else(|_| r.clone()));
+            }
+            planner::mission::model::SourceSpec::Realsense(_) => anyhow::bail!(
+                "--record: {} plays a recording back; record a live camera",
+                a.mission.display()
+            ),
+            other => anyhow::bail!(
+                "--record: {}'s frames come from {}, not a RealSense camera",
+                a.mission.display(),
+                other.name()
+            ),
+        }
+    }
     let plan = planner::plan(&m);
     if !plan.feasible() && !a.allow_infeasible {
         eprintln!(

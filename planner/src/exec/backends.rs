@@ -2,7 +2,7 @@
 //! probe (sharing one world) and the depth-edge localizer.
 
 use crate::mission::file::DefectKindFile;
-use crate::mission::model::Mission;
+use crate::mission::model::{Mission, SourceSpec};
 use crate::plugin_host::{
     HostError, LibDrive, LibFrameSource, LibLocalizer, LibProbe, Library, locate,
 };
@@ -172,9 +172,23 @@ pub fn build(m: &Mission) -> Result<Backends, BackendError> {
             LibLocalizer::new,
         )?),
     };
-    let source: Box<dyn FrameSource> = match m.localization.source.as_str() {
-        "sim" => Box::new(SimCamera::new(shared.clone())),
-        other => Box::new(library(
+    let source: Box<dyn FrameSource> = match &m.localization.source {
+        SourceSpec::Sim => Box::new(SimCamera::new(shared.clone())),
+        SourceSpec::Realsense(cfg) => {
+            let cfg = match &m.dir {
+                Some(d) => cfg.clone().relative_to(d),
+                None => cfg.clone(),
+            };
+            planner_realsense::open(cfg).map_err(|e| BackendError::Config {
+                slot: "localization.source",
+                name: planner_realsense::NAME.into(),
+                message: match e {
+                    planner_sdk::PluginError::Config(m) => m,
+                    other => other.to_string(),
+                },
+            })?
+        }
+        SourceSpec::Library(other) => Box::new(library(
             m,
             "localization.source",
             other,
@@ -223,6 +237,8 @@ pub fn build(m: &Mission) -> Result<Backends, BackendError> {
         localizer,
         drive,
         probe,
-        truth: Some(TruthProbe::new(shared)),
+        // The simulator's truth means nothing about frames from a real camera.
+        truth: (!matches!(m.localization.source, SourceSpec::Realsense(_)))
+            .then(|| TruthProbe::new(shared)),
     })
 }

@@ -460,6 +460,19 @@ pub struct PluginFile {
     pub config: Option<serde_json::Value>,
 }
 
+/// A frame source: a name, or the RealSense camera with its settings.
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(untagged)]
+pub enum SourceFile {
+    /// `sim`, or a frame-source plugin library by name or path.
+    Named(String),
+    /// The RealSense camera (`realsense: {}` for the first camera at 848×480, 30 Hz).
+    Realsense {
+        /// Its settings.
+        realsense: planner_realsense::RealsenseConfig,
+    },
+}
+
 /// The localization slot, plus what the planner needs to know of where the localizer looks.
 #[derive(Debug, Clone, Default, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -468,9 +481,9 @@ pub struct LocalizationFile {
     pub plugin: Option<String>,
     /// Configuration handed to the plugin as is.
     pub config: Option<serde_json::Value>,
-    /// Where depth frames come from: `sim` (default, the simulator's camera), or a frame-source
-    /// plugin library by name or path.
-    pub source: Option<String>,
+    /// Where depth frames come from: `sim` (default, the simulator's camera), a frame-source
+    /// plugin library by name or path, or `{realsense: {...}}` (a D435/D435i, live or a `.bag`).
+    pub source: Option<SourceFile>,
     /// Nearest start of the parallel-edge raster ahead of the crawler origin, mm (default 270,
     /// the paper's Table 3). The planner moves it forward on legs far from their edge.
     pub raster_start_mm: Option<f64>,

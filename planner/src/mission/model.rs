@@ -291,13 +291,36 @@ pub struct PluginRef {
     pub config: serde_json::Value,
 }
 
+/// Where depth frames come from.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+#[serde(rename_all = "snake_case")]
+pub enum SourceSpec {
+    /// The simulator's camera.
+    Sim,
+    /// A frame-source plugin library, by name or path.
+    Library(String),
+    /// A RealSense camera or recording (paths relative to the mission once loaded).
+    Realsense(planner_realsense::RealsenseConfig),
+}
+
+impl SourceSpec {
+    /// The source's name, for messages.
+    pub fn name(&self) -> &str {
+        match self {
+            SourceSpec::Sim => "sim",
+            SourceSpec::Library(n) => n,
+            SourceSpec::Realsense(_) => planner_realsense::NAME,
+        }
+    }
+}
+
 /// The localization slot and the planner's model of where it looks, metres.
 #[derive(Debug, Clone, Serialize)]
 pub struct LocalizationSpec {
     /// The plugin.
     pub plugin: PluginRef,
-    /// Frame source name.
-    pub source: String,
+    /// Where the frames come from.
+    pub source: SourceSpec,
     /// Nearest raster start, m.
     pub raster_start: Real,
     /// Raster length, m.

@@ -322,14 +322,23 @@ fn localization(f: file::LocalizationFile, c: &mut Checker<'_>) -> LocalizationS
     let reach = f
         .reach_mm
         .map(|r| mm(c.positive("localization.reach_mm", r, "mm")));
-    let source = f.source.clone().unwrap_or_else(|| "sim".into());
-    if source != "sim" {
-        c.fail(
-            "localization.source",
-            Some(source.clone()),
-            "is not a frame source (known: sim)",
-        );
-    }
+    let source = match f.source.clone() {
+        None => SourceSpec::Sim,
+        Some(file::SourceFile::Named(n)) if n == "sim" => SourceSpec::Sim,
+        Some(file::SourceFile::Named(n)) if n == planner_realsense::NAME => {
+            SourceSpec::Realsense(planner_realsense::RealsenseConfig::default())
+        }
+        Some(file::SourceFile::Named(n)) if n.trim().is_empty() => {
+            c.fail(
+                "localization.source",
+                Some("\"\"".into()),
+                "must be sim, realsense, {realsense: {...}} or a frame-source plugin library",
+            );
+            SourceSpec::Sim
+        }
+        Some(file::SourceFile::Named(n)) => SourceSpec::Library(n),
+        Some(file::SourceFile::Realsense { realsense }) => SourceSpec::Realsense(realsense),
+    };
     let dr = c.non_negative(
         "localization.max_dead_reckoning_mm",
         f.max_dead_reckoning_mm.unwrap_or(1000.0),
