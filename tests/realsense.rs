@@ -82,3 +82,54 @@ fn localize_on_the_recording_matches_the_frames_and_the_truth() {
     assert!(rmse_par <= 2.0, "parallel RMSE {rmse_par:.2} mm");
     assert!(rmse_skew <= 0.1, "skew RMSE {rmse_skew:.3}°");
 }
+
+#[test]
+fn a_run_whose_camera_stops_mid_mission_stops_safely_with_the_reason() {
+    // The recording's 20 frames stand for a camera that is then gone.
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/receipt-2x1-steel.yaml"),
+    )
+    .unwrap();
+    let bag = fixture().join("fixture.bag");
+    let text = text.replace(
+        "  config: {mode: robust}\n",
+        &format!(
+            "  config: {{mode: robust}}\n  source: {{realsense: {{file: {}}}}}\n",
+            bag.display()
+        ),
+    );
+    let dir = std::env::temp_dir().join(format!("planner-rs-run-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mission = dir.join("m.yaml");
+    std::fs::write(&mission, text).unwrap();
+    let out = dir.join("run");
+    let o = Command::new(env!("CARGO_BIN_EXE_planner"))
+        .args([
+            "run",
+            mission.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .output()
+        .expect("planner runs");
+    assert_eq!(
+        o.status.code(),
+        Some(4),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let s: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["stop"]["kind"], "plugin-fault", "{}", s["stop"]);
+    let m = s["stop"]["message"].as_str().unwrap();
+    assert!(m.contains("fixture.bag ended after frame 20"), "{m}");
+    // The simulator's truth is not reported against a real camera's frames.
+    assert!(s["truth"].is_null(), "{}", s["truth"]);
+    let track = std::fs::read_to_string(out.join("track.csv")).unwrap();
+    assert!(
+        track.lines().count() > 10,
+        "the ticks before the stop are kept"
+    );
+}

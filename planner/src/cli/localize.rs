@@ -154,10 +154,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let mut bag_source = match &a.bag {
         None => None,
         Some(bag) => {
-            let mut src =
-                planner_realsense::open(planner_realsense::RealsenseConfig::playback(bag))
-                    .map_err(|e| anyhow::anyhow!("--bag {}: {e}", bag.display()))?;
-            src.start()
+            let src = planner_realsense::open_recording(bag)
                 .map_err(|e| anyhow::anyhow!("--bag {}: {e}", bag.display()))?;
             Some((bag, src))
         }
@@ -230,15 +227,13 @@ pub fn run(a: Args) -> Result<ExitCode> {
         let file = name_of(bag);
         let mut n = 0u64;
         loop {
-            let k = src.intrinsics();
             let frame = src
-                .frame(0.0)
+                .next_frame()
                 .map_err(|e| anyhow::anyhow!("--bag {}: {e}", bag.display()))?;
-            let Some(data) = frame else { break };
+            let Some((k, data)) = frame else { break };
             n += 1;
             one(&format!("{file}#{n}"), Ok((data, &k)))?;
         }
-        let _ = src.stop();
         if n == 0 {
             bail!(
                 "--bag {}: the recording holds no depth frame",

@@ -27,6 +27,16 @@ pub enum BackendError {
         /// What went wrong.
         source: crate::plugin_host::HostError,
     },
+    /// A built-in back end could not be opened (no device, no support in this build).
+    #[error("{slot}: {name}: {reason}")]
+    Open {
+        /// The mission slot.
+        slot: &'static str,
+        /// The plugin.
+        name: String,
+        /// What it said.
+        reason: String,
+    },
     /// The plugin rejected its configuration.
     #[error("{slot}: plugin {name} rejected its configuration: {message}")]
     Config {
@@ -99,6 +109,22 @@ pub fn world(m: &Mission) -> World {
         blank_frames_after: s.blank_frames_after,
         drive_silent_after: s.drive_silent_after,
     })
+}
+
+/// A built-in back end's refusal: its configuration, or opening it.
+fn opened(slot: &'static str, name: &str, e: planner_sdk::PluginError) -> BackendError {
+    match e {
+        planner_sdk::PluginError::Config(message) => BackendError::Config {
+            slot,
+            name: name.into(),
+            message,
+        },
+        other => BackendError::Open {
+            slot,
+            name: name.into(),
+            reason: other.to_string(),
+        },
+    }
 }
 
 /// What the mission says about the crawler that a CAN drive needs.
@@ -179,14 +205,8 @@ pub fn build(m: &Mission) -> Result<Backends, BackendError> {
                 Some(d) => cfg.clone().relative_to(d),
                 None => cfg.clone(),
             };
-            planner_realsense::open(cfg).map_err(|e| BackendError::Config {
-                slot: "localization.source",
-                name: planner_realsense::NAME.into(),
-                message: match e {
-                    planner_sdk::PluginError::Config(m) => m,
-                    other => other.to_string(),
-                },
-            })?
+            planner_realsense::open(cfg)
+                .map_err(|e| opened("localization.source", planner_realsense::NAME, e))?
         }
         SourceSpec::Library(other) => Box::new(library(
             m,
@@ -204,14 +224,7 @@ pub fn build(m: &Mission) -> Result<Backends, BackendError> {
             crawler(m),
             Some(Box::new(WorldPlant(shared.clone()))),
         )
-        .map_err(|e| BackendError::Config {
-            slot: "drive",
-            name: m.drive.plugin.clone(),
-            message: match e {
-                planner_sdk::PluginError::Config(m) => m,
-                other => other.to_string(),
-            },
-        })?,
+        .map_err(|e| opened("drive", planner_scorpion2_can::NAME, e))?,
         other => Box::new(library(
             m,
             "drive",

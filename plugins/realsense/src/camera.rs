@@ -18,6 +18,7 @@ use realsense_rust::processing_blocks::spatial_filter::SpatialFilter;
 use realsense_rust::processing_blocks::temporal_filter::TemporalFilter;
 use std::collections::HashSet;
 use std::ffi::CString;
+use std::path::Path;
 use std::time::Duration;
 
 /// How long a playback may pause before it counts as ended: the SDK holds the last frame about
@@ -379,12 +380,43 @@ impl FrameSource for RealsenseSource {
     }
 
     fn frame(&mut self, _time_s: f64) -> Result<Option<&[u16]>, PluginError> {
-        if std::mem::take(&mut self.held) {
-            return Ok(Some(&self.buffer));
-        }
-        if self.ended || !self.next()? {
-            return Ok(None);
+        // Mid-run, the end of a recording is the camera gone: a stop with its reason.
+        if !self.advance()? {
+            return Err(PluginError::Runtime(format!(
+                "the recording {} ended after frame {}",
+                self.cfg.file.as_deref().unwrap_or(Path::new("?")).display(),
+                self.frame_number
+            )));
         }
         Ok(Some(&self.buffer))
+    }
+}
+
+impl RealsenseSource {
+    /// The next frame into the buffer: the one held from start first. `Ok(false)` at the end
+    /// of a playback.
+    fn advance(&mut self) -> Result<bool, PluginError> {
+        if std::mem::take(&mut self.held) {
+            return Ok(true);
+        }
+        Ok(!self.ended && self.next()?)
+    }
+}
+
+impl crate::Recording for RealsenseSource {
+    fn intrinsics(&self) -> Intrinsics {
+        self.intrinsics
+    }
+
+    fn next_frame(&mut self) -> Result<Option<(Intrinsics, &[u16])>, PluginError> {
+        Ok(if self.advance()? {
+            Some((self.intrinsics, &self.buffer))
+        } else {
+            None
+        })
+    }
+
+    fn frame_number(&self) -> u64 {
+        self.frame_number
     }
 }

@@ -47,7 +47,8 @@ fn the_recording_plays_back_exactly_as_written() {
     assert_eq!((k.fx, k.fy, k.ppx, k.ppy), (426.0, 426.0, 424.0, 240.0));
     assert!((k.depth_scale - 0.001).abs() < 1e-9, "{}", k.depth_scale);
     let mut n = 0;
-    while let Some(frame) = s.frame(0.0).unwrap() {
+    while let Some((fk, frame)) = planner_realsense::Recording::next_frame(&mut s).unwrap() {
+        assert_eq!(fk, k);
         let frame = frame.to_vec();
         let (w, h, expected) = png(&pngs[n]);
         assert_eq!((w, h), (k.width, k.height));
@@ -59,6 +60,9 @@ fn the_recording_plays_back_exactly_as_written() {
     }
     assert_eq!(n, pngs.len(), "frames played back");
     assert!(s.ended());
+    // As a run's frame source, the end of the recording is an error with its reason.
+    let e = s.frame(0.0).unwrap_err().to_string();
+    assert!(e.contains("fixture.bag ended after frame 20"), "{e}");
     s.stop().unwrap();
 }
 
