@@ -341,3 +341,46 @@ fn a_missing_realsense_recording_is_named_before_anything_starts() {
     );
     assert!(!out.join("summary.json").exists(), "nothing ran");
 }
+
+#[test]
+fn a_stopped_run_is_never_accepted_on_its_partial_scan() {
+    // Stopped at 20 s, before any flaw is reached: the part scanned is clean.
+    let m = variant("partial", "  seed: 1\n  blank_frames_after_s: 20\n");
+    let out = out_dir("partial");
+    let o = run(&m, &out);
+    assert_eq!(
+        o.status.code(),
+        Some(4),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let e: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("evaluation.json")).unwrap())
+            .unwrap();
+    assert_eq!(e["meets"], false);
+    let v = e["verdict"].as_str().unwrap();
+    assert!(
+        v.starts_with(
+            "Not evaluated against EN 10160 S1/E1: the inspection stopped before its end"
+        ),
+        "{v}"
+    );
+    // Re-evaluating the folder against another requirement keeps it unevaluated.
+    let o = Command::new(env!("CARGO_BIN_EXE_planner"))
+        .args([
+            "report",
+            out.to_str().unwrap(),
+            "--standard",
+            "a578",
+            "--level",
+            "C",
+        ])
+        .current_dir(root())
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("Not evaluated against ASTM A578 level C"),
+        "{text}"
+    );
+}

@@ -53,7 +53,20 @@ pub fn run(a: Args) -> Result<ExitCode> {
     } else {
         m.acceptance.clone()
     };
-    let e = results::evaluate_folder(&m, &criteria, &a.run)?;
+    let mut e = results::evaluate_folder(&m, &criteria, &a.run)?;
+    // A run that stopped early stays unevaluated, whatever standard it is held to now.
+    let summary: Option<serde_json::Value> = std::fs::read_to_string(a.run.join("summary.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok());
+    if let Some(s) = &summary
+        && s["completed"] == false
+    {
+        e.incomplete(&format!(
+            "{}: {}",
+            s["stop"]["kind"].as_str().unwrap_or("stopped"),
+            s["stop"]["message"].as_str().unwrap_or("")
+        ));
+    }
     let plan = planner::plan(&m);
     let (_, iso) = super::run::utc_now();
     results::write_files(&plan, &criteria, &e, &a.run, &iso)

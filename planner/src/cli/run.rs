@@ -133,7 +133,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
         &mut progress,
     );
     bar.finish_and_clear();
-    let evaluation = planner::results::evaluate_folder(&m, &m.acceptance, &dir)?;
+    let mut evaluation = planner::results::evaluate_folder(&m, &m.acceptance, &dir)?;
+    if result.stop.kind != "completed" {
+        evaluation.incomplete(&format!("{}: {}", result.stop.kind, result.stop.message));
+    }
     planner::results::write_files(&plan, &m.acceptance, &evaluation, &dir, &iso)
         .with_context(|| format!("cannot write the evaluation into {}", dir.display()))?;
     let summary = report::summary(&plan, &result, &iso);

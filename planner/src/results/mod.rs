@@ -378,6 +378,26 @@ pub fn evaluate(
     }
 }
 
+impl Evaluation {
+    /// Marks the evaluation of a run that stopped before its end: a plate is never accepted on
+    /// a partial scan, whatever the part scanned shows; what was found is still listed.
+    pub fn incomplete(&mut self, why: &str) {
+        self.meets = false;
+        let found = match &self.en10160 {
+            Some(r) => format!(
+                "; on the part scanned, highest classes met: body {}, edge {}",
+                r.body_class.unwrap_or("below S0"),
+                r.edge_class.unwrap_or("below E0")
+            ),
+            None => String::new(),
+        };
+        self.verdict = format!(
+            "Not evaluated against {}: the inspection stopped before its end ({why}), and a plate is not accepted on a partial scan{found}",
+            self.required
+        );
+    }
+}
+
 /// The evaluation as JSON (`evaluation.json`): millimetres, mm², percent.
 pub fn to_json(e: &Evaluation) -> serde_json::Value {
     use serde_json::json;
