@@ -102,3 +102,8 @@ simulation:
   defects:
     - {kind: lamination, x_mm: 1200, y_mm: 500, diameter_mm: 40, depth_mm: 6}
     - {kind: inclusion, x_mm: 700, y_mm: 250, diameter_mm: 10, depth_mm: 4}
+
+# The run recording (run.mcap, for Foxglove): one depth image a second keeps it near 15 MB a
+# minute (every frame, the default, is about 155 MB a minute).
+recording:
+  depth_image_every: 10

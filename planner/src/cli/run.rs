@@ -90,9 +90,23 @@ pub fn run(a: Args) -> Result<ExitCode> {
         .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-{stamp}", m.name)));
     let mut rec = Recorder::create(&dir)
         .with_context(|| format!("cannot create the run folder {}", dir.display()))?;
-    if let Ok(text) = std::fs::read_to_string(&a.mission) {
-        super::write_file(&dir.join("mission.yaml"), &text)?;
-    }
+    let mission_text = std::fs::read_to_string(&a.mission).unwrap_or_default();
+    super::write_file(&dir.join("mission.yaml"), &mission_text)?;
+    let plugins = [
+        ("localization", m.localization.plugin.plugin.as_str()),
+        ("source", m.localization.source.name()),
+        ("drive", m.drive.plugin.as_str()),
+        ("probe", m.probe.plugin.plugin.as_str()),
+    ];
+    rec.recording = Some(
+        planner::exec::recording::Recording::create(
+            &dir.join("run.mcap"),
+            &plan,
+            &mission_text,
+            &plugins,
+        )
+        .with_context(|| format!("cannot create {}", dir.join("run.mcap").display()))?,
+    );
     super::write_file(
         &dir.join("plan.json"),
         &(serde_json::to_string_pretty(&json::to_json(&plan))? + "\n"),
@@ -133,6 +147,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
         &mut progress,
     );
     bar.finish_and_clear();
+    if let Some(mut r) = rec.recording.take() {
+        r.close()
+            .with_context(|| format!("cannot finish {}", dir.join("run.mcap").display()))?;
+    }
     let mut evaluation = planner::results::evaluate_folder(&m, &m.acceptance, &dir)?;
     if result.stop.kind != "completed" {
         evaluation.incomplete(&format!("{}: {}", result.stop.kind, result.stop.message));

@@ -10,6 +10,7 @@ pub mod backends;
 pub mod clock;
 pub mod control;
 pub mod fusion;
+pub mod recording;
 pub mod records;
 pub mod stats;
 
@@ -20,6 +21,7 @@ use backends::Backends;
 use clock::Clock;
 use control::TargetSystem;
 use fusion::{EdgeState, Fusion, Noise};
+use planner_sdk::DriveStatus;
 use planner_sdk::math::{Point2, Real, Vector3};
 use planner_sdk::{
     DepthFrame, EdgeEstimate, EdgeSide, EstimateQuality, Guidance, LegKind, Localization,
@@ -413,6 +415,9 @@ impl Runner<'_> {
                 ));
             }
         };
+        if let Some(r) = &mut self.rec.recording {
+            r.frame(self.t, frame, &k);
+        }
         let frame = DepthFrame {
             data: frame,
             intrinsics: &k,
@@ -581,6 +586,14 @@ impl Runner<'_> {
                     cell(true_at.map(|p| p.y * 1e3), 1)
                 );
                 self.record(|r| r.gauge(&row))?;
+                if let Some(r) = &mut self.rec.recording {
+                    r.gauge(
+                        self.t,
+                        &format!("G{}", g.gauge + 1),
+                        (at.x, at.y),
+                        reading.thickness,
+                    );
+                }
                 self.result_gauges.push(GaugeTaken {
                     gauge: g.gauge,
                     at,
@@ -625,6 +638,14 @@ impl Runner<'_> {
                     cell(true_probe.map(|p| p.y * 1e3), 1)
                 );
                 self.record(|r| r.scan(&row))?;
+                if let Some(r) = &mut self.rec.recording {
+                    r.scan(
+                        self.t,
+                        leg.line.map_or(0, |l| l + 1),
+                        (probe_at.x, probe_at.y),
+                        &s,
+                    );
+                }
                 // Recordable (A578 §7.3): a complete loss of back reflection, or an echo of at
                 // least half the reference amplitude.
                 let flagged = s.indication.is_some_and(|i| i.amplitude >= 0.5)
@@ -719,6 +740,26 @@ impl Runner<'_> {
                 cell(tx.map(|t| t.2 * 1e3), 1),
             );
             self.record(|r| r.track(&row))?;
+            if let Some(r) = &mut self.rec.recording {
+                let drive = match self.b.drive.status() {
+                    DriveStatus::Ready => "ready".to_string(),
+                    DriveStatus::Stopped => "stopped".to_string(),
+                    DriveStatus::Fault(f) => format!("fault: {f}"),
+                    _ => "unknown".to_string(),
+                };
+                if lf.localize.is_some() {
+                    r.estimate(self.t, n, meas.as_ref(), refused.as_deref());
+                }
+                r.tick(&recording::Tick {
+                    t: self.t,
+                    leg: n,
+                    pose: self.pose,
+                    state: (x.e, x.psi, x.s),
+                    cmd: (cmd.left, cmd.right),
+                    drive: &drive,
+                    truth: truth.map(|(tp, _)| tp),
+                });
+            }
             (self.progress)(&Progress {
                 leg: n,
                 legs: self.plan.legs.len(),
@@ -863,6 +904,9 @@ pub fn run(
             let _ = r
                 .rec
                 .log(r.t, &format!("leg {} ({kind}) {}", leg.number, leg.travel));
+            if let Some(rec) = &mut r.rec.recording {
+                rec.leg(r.t, &leg, kind);
+            }
             r.drive_leg(&leg)?;
             r.time_left -= leg.duration;
             legs_done += 1;

@@ -17,6 +17,8 @@ pub const SCANS_HEADER: &str = "time_s,leg,line,x_mm,y_mm,back_wall_percent,indi
 
 /// The open record files of a run.
 pub struct Recorder {
+    /// The Foxglove recording (`run.mcap`), when one is being written.
+    pub recording: Option<super::recording::Recording>,
     dir: PathBuf,
     track: BufWriter<File>,
     gauges: BufWriter<File>,
@@ -38,6 +40,7 @@ impl Recorder {
     pub fn create(dir: &Path) -> std::io::Result<Recorder> {
         std::fs::create_dir_all(dir)?;
         Ok(Recorder {
+            recording: None,
             dir: dir.to_path_buf(),
             track: open(dir, "track.csv", Some(TRACK_HEADER))?,
             gauges: open(dir, "gauges.csv", Some(GAUGES_HEADER))?,
@@ -72,8 +75,18 @@ impl Recorder {
         Self::row(&mut self.scans, line)
     }
 
-    /// A `log.txt` line, stamped with the run time.
+    /// A `log.txt` line, stamped with the run time (and on `/rosout`: stops as errors).
     pub fn log(&mut self, time_s: f64, line: &str) -> std::io::Result<()> {
+        if let Some(r) = &mut self.recording {
+            let level = if line.starts_with("STOP") {
+                super::recording::Level::Error
+            } else if line.contains("refused") || line.contains("could not") {
+                super::recording::Level::Warning
+            } else {
+                super::recording::Level::Info
+            };
+            r.log(time_s, level, line);
+        }
         Self::row(&mut self.log, &format!("[{time_s:9.2} s] {line}"))
     }
 }

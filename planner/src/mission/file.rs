@@ -39,6 +39,31 @@ pub struct MissionFile {
     pub acceptance: Option<AcceptanceFile>,
     /// The report's header: who, where, to what, with what. Every field optional.
     pub report: Option<ReportFile>,
+    /// What the run's Foxglove recording (`run.mcap`) holds.
+    pub recording: Option<RecordingFile>,
+}
+
+/// The run recording's settings.
+#[derive(Debug, Clone, Deserialize, JsonSchema, serde::Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RecordingFile {
+    /// Record every Nth depth frame the localizer uses (1: all, 0: none). At the default 10 Hz
+    /// control rate one 848×480 frame is about 0.3 MB compressed, so 1 gives ~190 MB per minute
+    /// and 10 about 20 MB.
+    #[serde(default = "one")]
+    pub depth_image_every: u32,
+}
+
+fn one() -> u32 {
+    1
+}
+
+impl Default for RecordingFile {
+    fn default() -> Self {
+        RecordingFile {
+            depth_image_every: 1,
+        }
+    }
 }
 
 /// The report header an inspector signs.

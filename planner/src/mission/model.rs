@@ -43,6 +43,8 @@ pub struct Mission {
     pub acceptance: crate::results::Criteria,
     /// The report's header.
     pub report: super::file::ReportFile,
+    /// The run recording's settings.
+    pub recording: super::file::RecordingFile,
 }
 
 /// The simulated world, SI units.

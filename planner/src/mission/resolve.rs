@@ -50,6 +50,7 @@ pub fn resolve(raw: &MissionFile, stem: &str, c: &mut Checker<'_>) -> Option<Mis
         simulation,
         acceptance: acceptance?,
         report: raw.report.clone().unwrap_or_default(),
+        recording: raw.recording.clone().unwrap_or_default(),
     };
     cross_checks(&mission, c);
     c.is_clean().then_some(mission)

@@ -1,0 +1,582 @@
+//! The run's Foxglove recording, `run.mcap`: written as the run goes (zstd chunks, so a crash
+//! loses at most the chunk being filled), stamped with the executor's clock (simulated time in
+//! simulation, so identical runs give identical files), in the frames of CONVENTIONS.md as a
+//! REP 105 chain: `plate` → `odom` → `base_link` → `camera_depth_optical_frame`, and
+//! `base_link_truth` in simulation. Well-known Foxglove schemas where one fits; JSON with a
+//! JSON Schema for the engine's own records.
+
+use crate::mission::model::Mission;
+use crate::plan::Plan;
+use foxglove::messages::{
+    CameraCalibration, Color, CubePrimitive, FrameTransform, FrameTransforms, LinePrimitive, Log,
+    Point3 as FPoint3, Pose as FPose, Quaternion, RawImage, SceneEntity, SceneUpdate,
+    SpherePrimitive, Timestamp, Vector3 as FVector3,
+};
+use foxglove::{
+    Channel, ChannelBuilder, Context, McapWriteOptions, McapWriter, RawChannel, Schema,
+};
+use planner_sdk::math::Real;
+use planner_sdk::{CameraMount, Intrinsics, Pose2};
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::path::Path;
+use std::sync::Arc;
+
+/// Chunk size: small enough that a power cut loses little, large enough to compress well.
+const CHUNK_BYTES: u64 = 1 << 20;
+
+/// Log levels of `/rosout`, as Foxglove's `Log` numbers them.
+#[derive(Debug, Clone, Copy)]
+pub enum Level {
+    /// Information.
+    Info = 2,
+    /// A warning.
+    Warning = 3,
+    /// An error (a stop).
+    Error = 4,
+}
+
+fn stamp(t: Real) -> Timestamp {
+    let ns = (t.max(0.0) * 1e9).round() as u64;
+    Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
+}
+
+fn nanos(t: Real) -> u64 {
+    (t.max(0.0) * 1e9).round() as u64
+}
+
+fn yaw(h: Real) -> Quaternion {
+    Quaternion {
+        x: 0.0,
+        y: 0.0,
+        z: (h / 2.0).sin(),
+        w: (h / 2.0).cos(),
+    }
+}
+
+/// The optical frame's orientation in `base_link`: the mount's yaw, pitch (positive looks down)
+/// and roll, then the optical convention (z along the view, x right, y down).
+fn optical(m: &CameraMount) -> Quaternion {
+    let mount = nalgebra::UnitQuaternion::from_euler_angles(m.roll, m.pitch, m.yaw);
+    let to_optical =
+        nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(0.5, -0.5, 0.5, -0.5));
+    let q = mount * to_optical;
+    Quaternion {
+        x: q.i,
+        y: q.j,
+        z: q.k,
+        w: q.w,
+    }
+}
+
+fn transform(
+    t: Real,
+    parent: &str,
+    child: &str,
+    p: (Real, Real, Real),
+    q: Quaternion,
+) -> FrameTransform {
+    FrameTransform {
+        timestamp: Some(stamp(t)),
+        parent_frame_id: parent.into(),
+        child_frame_id: child.into(),
+        translation: Some(FVector3 {
+            x: p.0,
+            y: p.1,
+            z: p.2,
+        }),
+        rotation: Some(q),
+    }
+}
+
+/// A JSON channel with its schema.
+fn json_channel(
+    ctx: &Arc<Context>,
+    topic: &str,
+    name: &str,
+    schema: serde_json::Value,
+) -> Arc<RawChannel> {
+    ChannelBuilder::new(topic)
+        .context(ctx)
+        .message_encoding("json")
+        .schema(Schema::new(
+            name,
+            "jsonschema",
+            schema.to_string().into_bytes(),
+        ))
+        .build_raw()
+        .expect("a new topic on a fresh context")
+}
+
+fn object(props: &[(&str, &str)]) -> serde_json::Value {
+    let mut p = serde_json::Map::new();
+    for (k, t) in props {
+        let ty: serde_json::Value = if t.ends_with('?') {
+            serde_json::json!([t.trim_end_matches('?'), "null"])
+        } else {
+            serde_json::json!(t)
+        };
+        p.insert((*k).into(), serde_json::json!({"type": ty}));
+    }
+    serde_json::json!({"type": "object", "properties": p})
+}
+
+/// What one control tick records.
+pub struct Tick<'a> {
+    /// Run time, s.
+    pub t: Real,
+    /// Leg number.
+    pub leg: usize,
+    /// The fused pose in the plate frame.
+    pub pose: Pose2,
+    /// Fused distance to the followed edge, skew, distance to the edge ahead, m / rad.
+    pub state: (Real, Real, Real),
+    /// Wheel commands, m/s.
+    pub cmd: (Real, Real),
+    /// The drive's state.
+    pub drive: &'a str,
+    /// The true pose, in simulation.
+    pub truth: Option<Pose2>,
+}
+
+/// The open recording.
+pub struct Recording {
+    ctx: Arc<Context>,
+    writer: Option<foxglove::McapWriterHandle<File>>,
+    tf: Channel<FrameTransforms>,
+    image: Channel<RawImage>,
+    info: Channel<CameraCalibration>,
+    log: Channel<Log>,
+    json: BTreeMap<&'static str, Arc<RawChannel>>,
+    image_every: u32,
+    frames: u64,
+    bytes: Vec<u8>,
+}
+
+impl Recording {
+    /// Creates `path` and writes what is known before the run: metadata (mission text, plan,
+    /// software and plugin versions), the static transforms and the plan drawn in 3D.
+    pub fn create(
+        path: &Path,
+        plan: &Plan,
+        mission_text: &str,
+        plugins: &[(&str, &str)],
+    ) -> std::io::Result<Recording> {
+        let io = |e: foxglove::FoxgloveError| std::io::Error::other(e.to_string());
+        let file = File::create(path)?;
+        let ctx = Context::new();
+        let options = McapWriteOptions::new()
+            .compression(Some(foxglove::McapCompression::Zstd))
+            .chunk_size(Some(CHUNK_BYTES))
+            .compression_level(1)
+            .profile("");
+        let writer = McapWriter::with_options(options)
+            .context(&ctx)
+            .create(file)
+            .map_err(io)?;
+        let m = &plan.mission;
+        let mut meta = BTreeMap::new();
+        meta.insert(
+            "software".to_string(),
+            format!("planner {}", env!("CARGO_PKG_VERSION")),
+        );
+        meta.insert("mission".to_string(), m.name.clone());
+        meta.insert("mission_file".to_string(), mission_text.to_string());
+        meta.insert(
+            "plan".to_string(),
+            crate::output::json::to_json(plan).to_string(),
+        );
+        for (slot, name) in plugins {
+            meta.insert(format!("plugin.{slot}"), name.to_string());
+        }
+        writer.write_metadata("planner", meta).map_err(io)?;
+        let tf_static: Channel<FrameTransforms> = ctx.channel_builder("/tf_static").build();
+        let tf = ctx.channel_builder("/tf").build();
+        let image = ctx.channel_builder("/camera/depth/image_rect_raw").build();
+        let info = ctx.channel_builder("/camera/depth/camera_info").build();
+        let scene: Channel<SceneUpdate> = ctx.channel_builder("/plan").build();
+        let log = ctx.channel_builder("/rosout").build();
+        let mut json = BTreeMap::new();
+        for (topic, name, props) in [
+            (
+                "/edge/estimate",
+                "planner.EdgeEstimate",
+                &[
+                    ("leg", "integer"),
+                    ("parallel_distance_mm", "number?"),
+                    ("skew_deg", "number?"),
+                    ("perpendicular_distance_mm", "number?"),
+                    ("edge_points", "integer?"),
+                    ("refused", "string?"),
+                ][..],
+            ),
+            (
+                "/fusion/state",
+                "planner.FusionState",
+                &[
+                    ("leg", "integer"),
+                    ("x_mm", "number"),
+                    ("y_mm", "number"),
+                    ("heading_deg", "number"),
+                    ("edge_mm", "number"),
+                    ("skew_deg", "number"),
+                    ("ahead_mm", "number"),
+                ][..],
+            ),
+            (
+                "/cmd/wheels",
+                "planner.WheelCommand",
+                &[("left_mm_s", "number"), ("right_mm_s", "number")][..],
+            ),
+            (
+                "/drive/status",
+                "planner.DriveStatus",
+                &[("status", "string")][..],
+            ),
+            (
+                "/probe/gauge",
+                "planner.Gauge",
+                &[
+                    ("id", "string"),
+                    ("x_mm", "number"),
+                    ("y_mm", "number"),
+                    ("thickness_mm", "number"),
+                ][..],
+            ),
+            (
+                "/probe/scan",
+                "planner.ScanSample",
+                &[
+                    ("line", "integer"),
+                    ("x_mm", "number"),
+                    ("y_mm", "number"),
+                    ("back_wall_percent", "number"),
+                    ("indication_depth_mm", "number?"),
+                    ("indication_amplitude_percent", "number?"),
+                ][..],
+            ),
+            (
+                "/mission/leg",
+                "planner.Leg",
+                &[
+                    ("leg", "integer"),
+                    ("kind", "string"),
+                    ("travel", "string"),
+                    ("from_mm", "array"),
+                    ("to_mm", "array"),
+                ][..],
+            ),
+        ] {
+            json.insert(topic, json_channel(&ctx, topic, name, object(props)));
+        }
+        // Static: the camera on the crawler.
+        let mount = &m.crawler.camera.mount;
+        let p = mount.position;
+        tf_static.log_with_time(
+            &FrameTransforms {
+                transforms: vec![transform(
+                    0.0,
+                    "base_link",
+                    "camera_depth_optical_frame",
+                    (p.x, p.y, p.z),
+                    optical(mount),
+                )],
+            },
+            0u64,
+        );
+        scene.log_with_time(&plan_scene(plan), 0u64);
+        Ok(Recording {
+            ctx,
+            writer: Some(writer),
+            tf,
+            image,
+            info,
+            log,
+            json,
+            image_every: m.recording.depth_image_every,
+            frames: 0,
+            bytes: Vec::new(),
+        })
+    }
+
+    fn json(&self, topic: &str, t: Real, v: serde_json::Value) {
+        if let Some(c) = self.json.get(topic) {
+            c.log_with_meta(
+                v.to_string().as_bytes(),
+                foxglove::PartialMetadata {
+                    log_time: Some(nanos(t)),
+                },
+            );
+        }
+    }
+
+    /// One control tick: transforms, fused state, wheel commands, drive state.
+    pub fn tick(&mut self, k: &Tick<'_>) {
+        let mut transforms = vec![
+            transform(k.t, "plate", "odom", (0.0, 0.0, 0.0), yaw(0.0)),
+            transform(
+                k.t,
+                "odom",
+                "base_link",
+                (k.pose.x, k.pose.y, 0.0),
+                yaw(k.pose.heading),
+            ),
+        ];
+        if let Some(tp) = k.truth {
+            transforms.push(transform(
+                k.t,
+                "plate",
+                "base_link_truth",
+                (tp.x, tp.y, 0.0),
+                yaw(tp.heading),
+            ));
+        }
+        self.tf
+            .log_with_time(&FrameTransforms { transforms }, nanos(k.t));
+        self.json(
+            "/fusion/state",
+            k.t,
+            serde_json::json!({
+                "leg": k.leg,
+                "x_mm": k.pose.x * 1e3, "y_mm": k.pose.y * 1e3,
+                "heading_deg": k.pose.heading.to_degrees(),
+                "edge_mm": k.state.0 * 1e3, "skew_deg": k.state.1.to_degrees(), "ahead_mm": k.state.2 * 1e3,
+            }),
+        );
+        self.json(
+            "/cmd/wheels",
+            k.t,
+            serde_json::json!({"left_mm_s": k.cmd.0 * 1e3, "right_mm_s": k.cmd.1 * 1e3}),
+        );
+        self.json("/drive/status", k.t, serde_json::json!({"status": k.drive}));
+    }
+
+    /// A depth frame the localizer used (every `depth_image_every`th) with its calibration.
+    pub fn frame(&mut self, t: Real, data: &[u16], k: &Intrinsics) {
+        self.frames += 1;
+        if self.image_every == 0 || !(self.frames - 1).is_multiple_of(self.image_every as u64) {
+            return;
+        }
+        self.bytes.clear();
+        self.bytes.extend(data.iter().flat_map(|v| v.to_le_bytes()));
+        let frame_id = "camera_depth_optical_frame".to_string();
+        self.image.log_with_time(
+            &RawImage {
+                timestamp: Some(stamp(t)),
+                frame_id: frame_id.clone(),
+                width: k.width,
+                height: k.height,
+                encoding: "16UC1".into(),
+                step: 2 * k.width,
+                data: std::mem::take(&mut self.bytes).into(),
+            },
+            nanos(t),
+        );
+        self.info.log_with_time(
+            &CameraCalibration {
+                timestamp: Some(stamp(t)),
+                frame_id,
+                width: k.width,
+                height: k.height,
+                distortion_model: "plumb_bob".into(),
+                d: vec![0.0; 5],
+                k: vec![k.fx, 0.0, k.ppx, 0.0, k.fy, k.ppy, 0.0, 0.0, 1.0],
+                r: vec![1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+                p: vec![
+                    k.fx, 0.0, k.ppx, 0.0, 0.0, k.fy, k.ppy, 0.0, 0.0, 0.0, 1.0, 0.0,
+                ],
+            },
+            nanos(t),
+        );
+    }
+
+    /// The localizer's answer for a frame.
+    pub fn estimate(
+        &mut self,
+        t: Real,
+        leg: usize,
+        e: Option<&planner_sdk::EdgeEstimate>,
+        refused: Option<&str>,
+    ) {
+        self.json(
+            "/edge/estimate",
+            t,
+            serde_json::json!({
+                "leg": leg,
+                "parallel_distance_mm": e.map(|e| e.parallel_distance * 1e3),
+                "skew_deg": e.map(|e| e.skew.to_degrees()),
+                "perpendicular_distance_mm": e.and_then(|e| e.perpendicular_distance).map(|d| d * 1e3),
+                "edge_points": e.map(|e| e.quality.edge_points),
+                "refused": refused,
+            }),
+        );
+    }
+
+    /// A spot thickness reading.
+    pub fn gauge(&mut self, t: Real, id: &str, at: (Real, Real), thickness: Real) {
+        self.json(
+            "/probe/gauge",
+            t,
+            serde_json::json!({"id": id, "x_mm": at.0 * 1e3, "y_mm": at.1 * 1e3, "thickness_mm": thickness * 1e3}),
+        );
+    }
+
+    /// A line-scan sample.
+    pub fn scan(&mut self, t: Real, line: usize, at: (Real, Real), s: &planner_sdk::ScanSample) {
+        self.json(
+            "/probe/scan",
+            t,
+            serde_json::json!({
+                "line": line, "x_mm": at.0 * 1e3, "y_mm": at.1 * 1e3,
+                "back_wall_percent": s.back_wall * 100.0,
+                "indication_depth_mm": s.indication.map(|i| i.depth * 1e3),
+                "indication_amplitude_percent": s.indication.map(|i| i.amplitude * 100.0),
+            }),
+        );
+    }
+
+    /// A leg starting.
+    pub fn leg(&mut self, t: Real, leg: &crate::plan::PlannedLeg, kind: &str) {
+        self.json(
+            "/mission/leg",
+            t,
+            serde_json::json!({
+                "leg": leg.number, "kind": kind, "travel": leg.travel.to_string(),
+                "from_mm": [leg.from.x * 1e3, leg.from.y * 1e3], "to_mm": [leg.to.x * 1e3, leg.to.y * 1e3],
+            }),
+        );
+    }
+
+    /// A log line (`/rosout`).
+    pub fn log(&mut self, t: Real, level: Level, text: &str) {
+        self.log.log_with_time(
+            &Log {
+                timestamp: Some(stamp(t)),
+                level: level as i32,
+                message: text.into(),
+                name: "planner".into(),
+                file: String::new(),
+                line: 0,
+            },
+            nanos(t),
+        );
+    }
+
+    /// Writes the index and closes the file.
+    pub fn close(&mut self) -> std::io::Result<()> {
+        match self.writer.take() {
+            Some(w) => w
+                .close()
+                .map(|_| ())
+                .map_err(|e| std::io::Error::other(e.to_string())),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for Recording {
+    fn drop(&mut self) {
+        let _ = self.close();
+        let _ = &self.ctx;
+    }
+}
+
+fn colour(r: f64, g: f64, b: f64, a: f64) -> Option<Color> {
+    Some(Color { r, g, b, a })
+}
+
+fn point(x: Real, y: Real, z: Real) -> FPoint3 {
+    FPoint3 { x, y, z }
+}
+
+fn identity_at(x: Real, y: Real, z: Real) -> Option<FPose> {
+    Some(FPose {
+        position: Some(FVector3 { x, y, z }),
+        orientation: Some(yaw(0.0)),
+    })
+}
+
+/// The plan in 3D, in the plate frame: the plate, its scan lines, the gauges and the legs.
+fn plan_scene(plan: &Plan) -> SceneUpdate {
+    let m: &Mission = &plan.mission;
+    let (l, w, th) = (m.plate.length, m.plate.width, m.plate.thickness);
+    let plate = CubePrimitive {
+        pose: identity_at(l / 2.0, w / 2.0, -th / 2.0),
+        size: Some(FVector3 { x: l, y: w, z: th }),
+        color: colour(0.55, 0.57, 0.6, 0.8),
+    };
+    let line_points: Vec<FPoint3> = plan
+        .layout
+        .lines
+        .iter()
+        .flat_map(|s| match s.axis {
+            crate::pattern::Axis::X => [
+                point(s.from, s.position, 0.001),
+                point(s.to, s.position, 0.001),
+            ],
+            crate::pattern::Axis::Y => [
+                point(s.position, s.from, 0.001),
+                point(s.position, s.to, 0.001),
+            ],
+        })
+        .collect();
+    let lines = LinePrimitive {
+        r#type: 2, // line list
+        pose: identity_at(0.0, 0.0, 0.0),
+        thickness: 0.01,
+        scale_invariant: false,
+        points: line_points,
+        color: colour(0.1, 0.5, 0.9, 1.0),
+        colors: Vec::new(),
+        indices: Vec::new(),
+    };
+    let legs = LinePrimitive {
+        r#type: 0, // strip
+        pose: identity_at(0.0, 0.0, 0.0),
+        thickness: 0.004,
+        scale_invariant: false,
+        points: std::iter::once(
+            plan.legs
+                .first()
+                .map_or(point(0.0, 0.0, 0.002), |g| point(g.from.x, g.from.y, 0.002)),
+        )
+        .chain(plan.legs.iter().map(|g| point(g.to.x, g.to.y, 0.002)))
+        .collect(),
+        color: colour(0.9, 0.6, 0.1, 1.0),
+        colors: Vec::new(),
+        indices: Vec::new(),
+    };
+    let gauges: Vec<SpherePrimitive> = plan
+        .layout
+        .gauges
+        .iter()
+        .map(|g| SpherePrimitive {
+            pose: identity_at(g.x, g.y, 0.005),
+            size: Some(FVector3 {
+                x: 0.03,
+                y: 0.03,
+                z: 0.01,
+            }),
+            color: colour(0.1, 0.7, 0.3, 1.0),
+        })
+        .collect();
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![SceneEntity {
+            timestamp: Some(stamp(0.0)),
+            frame_id: "plate".into(),
+            id: "plan".into(),
+            lifetime: None,
+            frame_locked: true,
+            metadata: Vec::new(),
+            arrows: Vec::new(),
+            cubes: vec![plate],
+            spheres: gauges,
+            cylinders: Vec::new(),
+            lines: vec![lines, legs],
+            triangles: Vec::new(),
+            texts: Vec::new(),
+            models: Vec::new(),
+        }],
+    }
+}

@@ -1,0 +1,212 @@
+//! `run.mcap`: what a run records for Foxglove, read back with the `mcap` crate. Identical
+//! simulated runs give identical bytes; a run killed mid-way leaves a file readable up to its
+//! last chunk.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("planner-mcap-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// The example mission stopped at 20 s (frames go blank), recording every frame.
+fn short_mission(name: &str) -> PathBuf {
+    let text = std::fs::read_to_string(root().join("missions/receipt-2x1-steel.yaml")).unwrap();
+    let text = text
+        .replace("  seed: 1\n", "  seed: 1\n  blank_frames_after_s: 20\n")
+        .replace("  depth_image_every: 10\n", "  depth_image_every: 1\n");
+    let p = std::env::temp_dir().join(format!("planner-mcap-{}-{name}.yaml", std::process::id()));
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn run(mission: &Path, out: &Path) {
+    let o = Command::new(env!("CARGO_BIN_EXE_planner"))
+        .args([
+            "run",
+            mission.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .current_dir(root())
+        .output()
+        .expect("planner runs");
+    assert_eq!(
+        o.status.code(),
+        Some(4),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// Messages per topic, read linearly (as a reader of a cut file would).
+fn topics(bytes: &[u8]) -> (BTreeMap<String, usize>, Option<String>) {
+    let mut n = BTreeMap::new();
+    let stream = mcap::MessageStream::new_with_options(
+        bytes,
+        enumset::enum_set!(mcap::read::Options::IgnoreEndMagic),
+    )
+    .expect("starts like an MCAP file");
+    for m in stream {
+        match m {
+            Ok(m) => *n.entry(m.channel.topic.clone()).or_insert(0) += 1,
+            Err(e) => return (n, Some(e.to_string())),
+        }
+    }
+    (n, None)
+}
+
+#[test]
+fn identical_simulated_runs_record_identical_files_with_every_channel() {
+    let m = short_mission("twice");
+    let (a, b) = (out_dir("a"), out_dir("b"));
+    run(&m, &a);
+    run(&m, &b);
+    let fa = std::fs::read(a.join("run.mcap")).unwrap();
+    let fb = std::fs::read(b.join("run.mcap")).unwrap();
+    assert!(fa.len() > 1_000_000, "{} bytes", fa.len());
+    assert!(
+        fa == fb,
+        "same seed, same bytes ({} vs {} bytes)",
+        fa.len(),
+        fb.len()
+    );
+
+    let (n, err) = topics(&fa);
+    assert!(err.is_none(), "{err:?}");
+    for t in [
+        "/tf",
+        "/tf_static",
+        "/camera/depth/image_rect_raw",
+        "/camera/depth/camera_info",
+        "/edge/estimate",
+        "/fusion/state",
+        "/cmd/wheels",
+        "/drive/status",
+        "/mission/leg",
+        "/plan",
+        "/rosout",
+    ] {
+        assert!(
+            n.get(t).copied().unwrap_or(0) > 0,
+            "no messages on {t}: {n:?}"
+        );
+    }
+    // One transform set, one fused state and one command per control tick, as track.csv.
+    let ticks = std::fs::read_to_string(a.join("track.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert_eq!(n["/tf"], ticks);
+    assert_eq!(n["/fusion/state"], ticks);
+    assert_eq!(
+        n["/camera/depth/image_rect_raw"],
+        n["/camera/depth/camera_info"]
+    );
+    // Well-known schemas where one fits, JSON Schema for the rest; and the metadata.
+    let summary = mcap::Summary::read(&fa)
+        .unwrap()
+        .expect("a finished file has a summary");
+    let schema_of = |topic: &str| {
+        let c = summary
+            .channels
+            .values()
+            .find(|c| c.topic == topic)
+            .unwrap();
+        let s = c.schema.as_ref().unwrap();
+        (
+            s.name.clone(),
+            s.encoding.clone(),
+            c.message_encoding.clone(),
+        )
+    };
+    assert_eq!(schema_of("/tf").0, "foxglove.FrameTransforms");
+    assert_eq!(
+        schema_of("/camera/depth/image_rect_raw").0,
+        "foxglove.RawImage"
+    );
+    assert_eq!(
+        schema_of("/camera/depth/camera_info").0,
+        "foxglove.CameraCalibration"
+    );
+    assert_eq!(schema_of("/plan").0, "foxglove.SceneUpdate");
+    assert_eq!(
+        schema_of("/edge/estimate"),
+        (
+            "planner.EdgeEstimate".into(),
+            "jsonschema".into(),
+            "json".into()
+        )
+    );
+    assert!(!summary.metadata_indexes.is_empty(), "metadata written");
+    let needle = b"name: receipt-2x1-steel";
+    assert!(
+        fa.windows(needle.len()).any(|w| w == needle),
+        "the mission text is in the metadata"
+    );
+    // An image is the localizer's frame: 848×480, 16UC1.
+    let stream = mcap::MessageStream::new(&fa).unwrap();
+    let img = stream
+        .filter_map(Result::ok)
+        .find(|m| m.channel.topic == "/camera/depth/image_rect_raw")
+        .unwrap();
+    assert!(img.data.len() > 848 * 480 * 2, "{} bytes", img.data.len());
+    assert!(img.data.windows(5).any(|w| w == b"16UC1"));
+    // Time is the run's clock: the first tick is at one control period.
+    assert_eq!(img.log_time, 100_000_000);
+}
+
+#[test]
+fn a_run_killed_mid_way_leaves_a_file_readable_to_its_last_chunk() {
+    let m = root().join("missions/receipt-2x1-steel.yaml");
+    let out = out_dir("killed");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_planner"))
+        .args([
+            "run",
+            m.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .current_dir(root())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait until a few chunks are on disk, then pull the plug (SIGKILL: nothing is flushed).
+    let file = out.join("run.mcap");
+    let start = std::time::Instant::now();
+    while std::fs::metadata(&file).map_or(0, |m| m.len()) < 4 << 20 {
+        assert!(
+            start.elapsed().as_secs() < 120,
+            "the run wrote no recording"
+        );
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before it was killed"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let bytes = std::fs::read(&file).unwrap();
+    assert!(mcap::Summary::read(&bytes).is_err() || mcap::Summary::read(&bytes).unwrap().is_none());
+    let (n, err) = topics(&bytes);
+    let total: usize = n.values().sum();
+    assert!(err.is_some(), "the cut file ends mid-record");
+    assert!(total > 100, "{total} messages read before the cut: {n:?}");
+    assert!(n.get("/tf").copied().unwrap_or(0) > 50, "{n:?}");
+    assert!(n.contains_key("/plan"), "{n:?}");
+}
