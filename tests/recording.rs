@@ -210,3 +210,105 @@ fn a_run_killed_mid_way_leaves_a_file_readable_to_its_last_chunk() {
     assert!(n.get("/tf").copied().unwrap_or(0) > 50, "{n:?}");
     assert!(n.contains_key("/plan"), "{n:?}");
 }
+
+fn planner(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_planner"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("planner runs")
+}
+
+#[test]
+fn replay_reproduces_every_estimate_and_command_and_shows_what_another_setting_would_do() {
+    let m = short_mission("replay");
+    let out = out_dir("replay");
+    run(&m, &out);
+    let mcap = out.join("run.mcap");
+    let o = planner(&["replay", mcap.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["identical"], true, "{}", v);
+    assert!(
+        v["estimates"]["count"].as_u64().unwrap() > 150,
+        "{}",
+        v["estimates"]["count"]
+    );
+    assert_eq!(v["estimates"]["count"], v["commands"]["count"]);
+    // The replayed run stops where the recorded one did, for the same reason.
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(v["stop"]["kind"], s["stop"]["kind"]);
+
+    // The paper's raster on the same frames: other estimates, other commands.
+    let cfg = out.join("paper.yaml");
+    std::fs::write(&cfg, "mode: paper\n").unwrap();
+    let o = planner(&[
+        "replay",
+        mcap.to_str().unwrap(),
+        "--localization-config",
+        cfg.to_str().unwrap(),
+        "--out",
+        out.join("paper").to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let p: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(p["identical"], false);
+    assert!(
+        p["estimates"]["ticks_differing"].as_u64().unwrap() > 100,
+        "{}",
+        p["estimates"]["ticks_differing"]
+    );
+    let d = &p["estimates"]["differences"][0];
+    assert!(
+        d["recorded"].is_number() && d["replayed"].is_number(),
+        "{d}"
+    );
+
+    // localize --mcap reads the same frames.
+    let cam = out.join("camera.yaml");
+    std::fs::write(
+        &cam,
+        "intrinsics: {width: 848, height: 480, fx: 426, fy: 426, ppx: 424, ppy: 240, depth_scale: 0.001}\nmount: {x: 0.05, y: 0, z: 0.3, pitch_deg: 30, roll_deg: 0, yaw_deg: 0}\n",
+    )
+    .unwrap();
+    let o = planner(&[
+        "localize",
+        "--camera",
+        cam.to_str().unwrap(),
+        "--thickness-mm",
+        "12",
+        "--edge",
+        "right",
+        "--json",
+        "--mcap",
+        mcap.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let lines: Vec<serde_json::Value> = String::from_utf8(o.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert!(lines.len() > 150);
+    assert_eq!(lines[0]["frame"], "run.mcap#1");
+    assert!((lines[0]["parallel_distance_mm"].as_f64().unwrap() - 200.0).abs() < 3.0);
+}
+
+#[test]
+fn replay_refuses_a_recording_without_every_frame() {
+    let text = std::fs::read_to_string(root().join("missions/receipt-2x1-steel.yaml"))
+        .unwrap()
+        .replace("  seed: 1\n", "  seed: 1\n  blank_frames_after_s: 5\n");
+    let m = std::env::temp_dir().join(format!("planner-mcap-{}-sparse.yaml", std::process::id()));
+    std::fs::write(&m, text).unwrap();
+    let out = out_dir("sparse");
+    run(&m, &out);
+    let o = planner(&["replay", out.join("run.mcap").to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("one depth frame in 10 was recorded"),
+        "{err}"
+    );
+}

@@ -19,6 +19,7 @@ pub mod output;
 pub mod pattern;
 pub mod plan;
 pub mod plugin_host;
+pub mod replay;
 pub mod results;
 pub mod sequence;
 pub mod transit;

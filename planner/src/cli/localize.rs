@@ -53,8 +53,12 @@ pub struct Args {
     /// the `realsense` feature.
     #[arg(long, value_name = "FILE.bag", conflicts_with = "frames")]
     bag: Option<PathBuf>,
+    /// A run's recording (`run.mcap`): localize on the depth frames it holds, with their
+    /// recorded intrinsics (the camera file still gives the mount).
+    #[arg(long, value_name = "FILE.mcap", conflicts_with_all = ["frames", "bag"])]
+    mcap: Option<PathBuf>,
     /// Depth frames (16-bit PNG) or folders of them.
-    #[arg(required_unless_present = "bag", value_name = "FRAME")]
+    #[arg(required_unless_present_any = ["bag", "mcap"], value_name = "FRAME")]
     frames: Vec<PathBuf>,
 }
 
@@ -223,6 +227,23 @@ pub fn run(a: Args) -> Result<ExitCode> {
         super::out(&if a.json { json.to_string() } else { row })?;
         Ok(())
     };
+    if let Some(path) = &a.mcap {
+        let bytes =
+            std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let rec = planner::replay::read(&bytes)
+            .map_err(|e| anyhow::anyhow!("--mcap {}: {e}", path.display()))?;
+        if rec.frames.is_empty() {
+            bail!(
+                "--mcap {}: the recording holds no depth frame",
+                path.display()
+            );
+        }
+        let file = name_of(path);
+        for (n, (k, data)) in rec.frames.iter().enumerate() {
+            one(&format!("{file}#{}", n + 1), Ok((data, k)))?;
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     if let Some((bag, src)) = &mut bag_source {
         let file = name_of(bag);
         let mut n = 0u64;

@@ -7,6 +7,7 @@ mod localize;
 mod plan;
 mod plugins;
 mod render;
+mod replay;
 mod report;
 mod run;
 mod schema;
@@ -44,6 +45,8 @@ enum Command {
     Plugins(plugins::Args),
     /// Reproduce the paper's static and dynamic tests on the simulator.
     Eval(eval::Args),
+    /// Replay a run's recording through the localizer and controller, and compare.
+    Replay(replay::Args),
     /// Talk to the crawler's drives: `drive check` brings them up and reports them.
     Drive(drive::Args),
     /// Write synthetic depth frames of the paper's static protocol, a camera file and the truth.
@@ -64,6 +67,7 @@ pub fn main() -> ExitCode {
         Command::Plugins(a) => plugins::run(a),
         Command::Report(a) => report::run(a),
         Command::Drive(a) => drive::run(a),
+        Command::Replay(a) => replay::run(a),
     };
     match result {
         Ok(code) => code,

@@ -330,6 +330,9 @@ impl Runner<'_> {
                 ));
             }
         };
+        if let Some(r) = &mut self.rec.recording {
+            r.encoders(self.t, &enc);
+        }
         let m = &self.plan.mission.crawler;
         let per_count = std::f64::consts::TAU * m.wheel_radius / m.encoder_counts_per_rev as Real;
         let dl = (enc.left - self.enc.left) as Real * per_count;
@@ -887,7 +890,12 @@ pub fn run(
             return Err(r.halt("drive-fault", format!("{}: {e}", r.b.drive.name()), None));
         }
         r.enc = match r.b.drive.encoders() {
-            Ok(e) => e,
+            Ok(e) => {
+                if let Some(rec) = &mut r.rec.recording {
+                    rec.encoders(r.t, &e);
+                }
+                e
+            }
             Err(e) => {
                 return Err(r.halt("drive-fault", format!("{}: {e}", r.b.drive.name()), None));
             }

@@ -241,6 +241,7 @@ impl Recording {
                     ("x_mm", "number"),
                     ("y_mm", "number"),
                     ("thickness_mm", "number"),
+                    ("thickness_m", "number"),
                 ][..],
             ),
             (
@@ -253,7 +254,18 @@ impl Recording {
                     ("back_wall_percent", "number"),
                     ("indication_depth_mm", "number?"),
                     ("indication_amplitude_percent", "number?"),
+                    ("sample", "object"),
                 ][..],
+            ),
+            (
+                "/drive/encoders",
+                "planner.EncoderCounts",
+                &[("left", "integer"), ("right", "integer")][..],
+            ),
+            (
+                "/camera/depth/units",
+                "planner.DepthUnits",
+                &[("depth_scale", "number")][..],
             ),
             (
                 "/mission/leg",
@@ -388,6 +400,20 @@ impl Recording {
             },
             nanos(t),
         );
+        self.json(
+            "/camera/depth/units",
+            t,
+            serde_json::json!({"depth_scale": k.depth_scale}),
+        );
+    }
+
+    /// The encoder counts read at a tick (what replay feeds back as the drive).
+    pub fn encoders(&mut self, t: Real, e: &planner_sdk::EncoderCounts) {
+        self.json(
+            "/drive/encoders",
+            t,
+            serde_json::json!({"left": e.left, "right": e.right}),
+        );
     }
 
     /// The localizer's answer for a frame.
@@ -417,7 +443,8 @@ impl Recording {
         self.json(
             "/probe/gauge",
             t,
-            serde_json::json!({"id": id, "x_mm": at.0 * 1e3, "y_mm": at.1 * 1e3, "thickness_mm": thickness * 1e3}),
+            // The reading in SI too, exactly, for replay.
+            serde_json::json!({"id": id, "x_mm": at.0 * 1e3, "y_mm": at.1 * 1e3, "thickness_mm": thickness * 1e3, "thickness_m": thickness}),
         );
     }
 
@@ -431,6 +458,10 @@ impl Recording {
                 "back_wall_percent": s.back_wall * 100.0,
                 "indication_depth_mm": s.indication.map(|i| i.depth * 1e3),
                 "indication_amplitude_percent": s.indication.map(|i| i.amplitude * 100.0),
+                "sample": {
+                    "back_wall": s.back_wall,
+                    "indication": s.indication.map(|i| serde_json::json!({"depth": i.depth, "amplitude": i.amplitude})),
+                },
             }),
         );
     }
