@@ -312,3 +312,98 @@ fn replay_refuses_a_recording_without_every_frame() {
         "{err}"
     );
 }
+
+#[test]
+fn the_live_view_serves_the_run_on_the_foxglove_websocket_protocol() {
+    use tungstenite::Message;
+    use tungstenite::client::IntoClientRequest;
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let out = out_dir("live");
+    let addr = format!("127.0.0.1:{port}");
+    let mission = root().join("missions/receipt-2x1-steel.yaml");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_planner"))
+        .args([
+            "run",
+            mission.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--live",
+            &addr,
+        ])
+        .current_dir(root())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    let mut request = format!("ws://{addr}").into_client_request().unwrap();
+    request
+        .headers_mut()
+        .insert("Sec-WebSocket-Protocol", "foxglove.sdk.v1".parse().unwrap());
+    let (mut ws, response) = loop {
+        match tungstenite::connect(request.clone()) {
+            Ok(c) => break c,
+            Err(_) if start.elapsed().as_secs() < 30 => {
+                std::thread::sleep(std::time::Duration::from_millis(100))
+            }
+            Err(e) => {
+                let _ = child.kill();
+                panic!("no live server on {addr}: {e}");
+            }
+        }
+    };
+    assert_eq!(
+        response.headers()["Sec-WebSocket-Protocol"]
+            .to_str()
+            .unwrap(),
+        "foxglove.sdk.v1"
+    );
+    // Channels are advertised; subscribe to the fused state and the plan.
+    let mut ids: BTreeMap<String, u64> = BTreeMap::new();
+    while !(ids.contains_key("/fusion/state") && ids.contains_key("/plan")) {
+        assert!(
+            start.elapsed().as_secs() < 60,
+            "channels advertised: {ids:?}"
+        );
+        if let Message::Text(t) = ws.read().unwrap() {
+            let v: serde_json::Value = serde_json::from_str(&t).unwrap();
+            if v["op"] == "advertise" {
+                for c in v["channels"].as_array().unwrap() {
+                    ids.insert(
+                        c["topic"].as_str().unwrap().into(),
+                        c["id"].as_u64().unwrap(),
+                    );
+                }
+            }
+        }
+    }
+    let sub = serde_json::json!({"op": "subscribe", "subscriptions": [
+        {"id": 1, "channelId": ids["/fusion/state"]},
+        {"id": 2, "channelId": ids["/plan"]},
+    ]});
+    ws.send(Message::Text(sub.to_string().into())).unwrap();
+    let (mut state, mut plan) = (None, false);
+    while state.is_none() || !plan {
+        assert!(start.elapsed().as_secs() < 90, "no messages received");
+        if let Message::Binary(b) = ws.read().unwrap() {
+            assert_eq!(b[0], 1, "a message data frame");
+            let sub = u32::from_le_bytes(b[1..5].try_into().unwrap());
+            let payload = &b[13..];
+            match sub {
+                1 => state = Some(serde_json::from_slice::<serde_json::Value>(payload).unwrap()),
+                2 => plan = !payload.is_empty(),
+                _ => {}
+            }
+        }
+    }
+    let s = state.unwrap();
+    assert!(s["edge_mm"].as_f64().unwrap() > 100.0, "{s}");
+    let _ = ws.close(None);
+    child.kill().unwrap();
+    child.wait().unwrap();
+}

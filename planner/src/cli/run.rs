@@ -25,6 +25,10 @@ pub struct Args {
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
+    /// Serve the run live on the Foxglove WebSocket protocol (open Foxglove, connect to
+    /// ws://ADDR); a simulated run then goes at real time, so that it can be watched.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765")]
+    live: Option<String>,
     /// Record what the RealSense camera sees to this `.bag` file as well (live camera only), so
     /// that `planner localize --bag` can re-run the localizer on exactly those frames.
     #[arg(long, value_name = "FILE.bag")]
@@ -107,6 +111,15 @@ pub fn run(a: Args) -> Result<ExitCode> {
         )
         .with_context(|| format!("cannot create {}", dir.join("run.mcap").display()))?,
     );
+    if let Some(addr) = &a.live {
+        let (host, port) = addr
+            .rsplit_once(':')
+            .and_then(|(h, p)| p.parse::<u16>().ok().map(|p| (h.to_string(), p)))
+            .with_context(|| format!("--live {addr}: give HOST:PORT, e.g. 127.0.0.1:8765"))?;
+        let r = rec.recording.as_mut().expect("just created");
+        let bound = r.serve(&host, port)?;
+        eprintln!("live view: open Foxglove and connect to ws://{host}:{bound}");
+    }
     super::write_file(
         &dir.join("plan.json"),
         &(serde_json::to_string_pretty(&json::to_json(&plan))? + "\n"),
@@ -138,14 +151,15 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let opts = RunOptions::default();
     let estop = opts.estop.clone();
     let _ = ctrlc::set_handler(move || estop.store(true, std::sync::atomic::Ordering::Relaxed));
-    let result = exec::run(
-        &plan,
-        &mut b,
-        &mut rec,
-        &mut SimClock::default(),
-        &opts,
-        &mut progress,
-    );
+    // Watched live, a simulated run goes at the pace of the real one.
+    let mut sim_clock = SimClock::default();
+    let mut wall_clock = planner::exec::clock::WallClock::default();
+    let clock: &mut dyn planner::exec::clock::Clock = if a.live.is_some() {
+        &mut wall_clock
+    } else {
+        &mut sim_clock
+    };
+    let result = exec::run(&plan, &mut b, &mut rec, clock, &opts, &mut progress);
     bar.finish_and_clear();
     if let Some(mut r) = rec.recording.take() {
         r.close()

@@ -142,6 +142,15 @@ pub struct Tick<'a> {
 /// The open recording.
 pub struct Recording {
     ctx: Arc<Context>,
+    server: Option<foxglove::WebSocketServerHandle>,
+    /// What a viewer joining late still needs: re-sent every second while serving live.
+    statics: Option<(
+        Channel<FrameTransforms>,
+        FrameTransforms,
+        Channel<SceneUpdate>,
+        SceneUpdate,
+    )>,
+    last_statics: Real,
     writer: Option<foxglove::McapWriterHandle<File>>,
     tf: Channel<FrameTransforms>,
     image: Channel<RawImage>,
@@ -284,21 +293,23 @@ impl Recording {
         // Static: the camera on the crawler.
         let mount = &m.crawler.camera.mount;
         let p = mount.position;
-        tf_static.log_with_time(
-            &FrameTransforms {
-                transforms: vec![transform(
-                    0.0,
-                    "base_link",
-                    "camera_depth_optical_frame",
-                    (p.x, p.y, p.z),
-                    optical(mount),
-                )],
-            },
-            0u64,
-        );
-        scene.log_with_time(&plan_scene(plan), 0u64);
+        let camera = FrameTransforms {
+            transforms: vec![transform(
+                0.0,
+                "base_link",
+                "camera_depth_optical_frame",
+                (p.x, p.y, p.z),
+                optical(mount),
+            )],
+        };
+        tf_static.log_with_time(&camera, 0u64);
+        let drawn = plan_scene(plan);
+        scene.log_with_time(&drawn, 0u64);
         Ok(Recording {
             ctx,
+            server: None,
+            statics: Some((tf_static, camera, scene, drawn)),
+            last_statics: 0.0,
             writer: Some(writer),
             tf,
             image,
@@ -309,6 +320,20 @@ impl Recording {
             frames: 0,
             bytes: Vec::new(),
         })
+    }
+
+    /// Serves the same channels live on the Foxglove WebSocket protocol at `host:port` (the
+    /// SDK's server); returns the port bound.
+    pub fn serve(&mut self, host: &str, port: u16) -> std::io::Result<u16> {
+        let server = foxglove::WebSocketServer::new()
+            .name("planner")
+            .bind(host, port)
+            .context(&self.ctx)
+            .start_blocking()
+            .map_err(|e| std::io::Error::other(format!("live view on {host}:{port}: {e}")))?;
+        let bound = server.port();
+        self.server = Some(server);
+        Ok(bound)
     }
 
     fn json(&self, topic: &str, t: Real, v: serde_json::Value) {
@@ -324,6 +349,14 @@ impl Recording {
 
     /// One control tick: transforms, fused state, wheel commands, drive state.
     pub fn tick(&mut self, k: &Tick<'_>) {
+        if self.server.is_some()
+            && k.t - self.last_statics >= 1.0
+            && let Some((tf_static, camera, scene, drawn)) = &self.statics
+        {
+            self.last_statics = k.t;
+            tf_static.log_with_time(camera, nanos(k.t));
+            scene.log_with_time(drawn, nanos(k.t));
+        }
         let mut transforms = vec![
             transform(k.t, "plate", "odom", (0.0, 0.0, 0.0), yaw(0.0)),
             transform(
@@ -493,8 +526,11 @@ impl Recording {
         );
     }
 
-    /// Writes the index and closes the file.
+    /// Writes the index and closes the file (and stops the live server).
     pub fn close(&mut self) -> std::io::Result<()> {
+        if let Some(s) = self.server.take() {
+            drop(s.stop());
+        }
         match self.writer.take() {
             Some(w) => w
                 .close()
