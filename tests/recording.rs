@@ -142,6 +142,7 @@ fn identical_simulated_runs_record_identical_files_with_every_channel() {
         "foxglove.CameraCalibration"
     );
     assert_eq!(schema_of("/plan").0, "foxglove.SceneUpdate");
+    assert_eq!(schema_of("/edge/points").0, "foxglove.PointCloud");
     assert_eq!(
         schema_of("/edge/estimate"),
         (
@@ -166,6 +167,23 @@ fn identical_simulated_runs_record_identical_files_with_every_channel() {
     assert!(img.data.windows(5).any(|w| w == b"16UC1"));
     // Time is the run's clock: the first tick is at one control period.
     assert_eq!(img.log_time, 100_000_000);
+    // The edge points are where the edge is: 200 mm to the crawler's right at the start.
+    use prost::Message as _;
+    let cloud = mcap::MessageStream::new(&fa)
+        .unwrap()
+        .filter_map(Result::ok)
+        .find(|m| m.channel.topic == "/edge/points")
+        .map(|m| foxglove::messages::PointCloud::decode(&m.data[..]).unwrap())
+        .unwrap();
+    assert_eq!(cloud.frame_id, "base_link");
+    let ys: Vec<f32> = cloud
+        .data
+        .chunks_exact(12)
+        .map(|p| f32::from_le_bytes(p[4..8].try_into().unwrap()))
+        .collect();
+    assert!(ys.len() > 100, "{} edge points", ys.len());
+    let mean = ys.iter().sum::<f32>() / ys.len() as f32;
+    assert!((mean + 0.2).abs() < 0.01, "edge points at y = {mean} m");
 }
 
 #[test]

@@ -434,7 +434,11 @@ impl Runner<'_> {
             previous: Some(&previous),
         };
         self.frames += 1;
-        match self.b.localizer.localize(&frame, &ctx) {
+        let result = self.b.localizer.localize(&frame, &ctx);
+        if let Some(r) = &mut self.rec.recording {
+            r.edge_points(self.t, self.b.localizer.edge_points());
+        }
+        match result {
             Ok(Localization::Estimate(e)) => {
                 fusion.update(&e);
                 Ok((Some(e), None))

@@ -3,14 +3,15 @@
 //! simulation, so identical runs give identical files), in the frames of CONVENTIONS.md as a
 //! REP 105 chain: `plate` → `odom` → `base_link` → `camera_depth_optical_frame`, and
 //! `base_link_truth` in simulation. Well-known Foxglove schemas where one fits; JSON with a
-//! JSON Schema for the engine's own records.
+//! JSON Schema for the engine's own records; the localizer's edge points as a point cloud.
 
 use crate::mission::model::Mission;
 use crate::plan::Plan;
+use foxglove::messages::packed_element_field::NumericType;
 use foxglove::messages::{
     CameraCalibration, Color, CubePrimitive, FrameTransform, FrameTransforms, LinePrimitive, Log,
-    Point3 as FPoint3, Pose as FPose, Quaternion, RawImage, SceneEntity, SceneUpdate,
-    SpherePrimitive, Timestamp, Vector3 as FVector3,
+    PackedElementField, Point3 as FPoint3, PointCloud, Pose as FPose, Quaternion, RawImage,
+    SceneEntity, SceneUpdate, SpherePrimitive, Timestamp, Vector3 as FVector3,
 };
 use foxglove::{
     Channel, ChannelBuilder, Context, McapWriteOptions, McapWriter, RawChannel, Schema,
@@ -154,6 +155,7 @@ pub struct Recording {
     writer: Option<foxglove::McapWriterHandle<File>>,
     tf: Channel<FrameTransforms>,
     image: Channel<RawImage>,
+    points: Channel<PointCloud>,
     info: Channel<CameraCalibration>,
     log: Channel<Log>,
     json: BTreeMap<&'static str, Arc<RawChannel>>,
@@ -202,6 +204,7 @@ impl Recording {
         let tf_static: Channel<FrameTransforms> = ctx.channel_builder("/tf_static").build();
         let tf = ctx.channel_builder("/tf").build();
         let image = ctx.channel_builder("/camera/depth/image_rect_raw").build();
+        let points = ctx.channel_builder("/edge/points").build();
         let info = ctx.channel_builder("/camera/depth/camera_info").build();
         let scene: Channel<SceneUpdate> = ctx.channel_builder("/plan").build();
         let log = ctx.channel_builder("/rosout").build();
@@ -313,6 +316,7 @@ impl Recording {
             writer: Some(writer),
             tf,
             image,
+            points,
             info,
             log,
             json,
@@ -437,6 +441,32 @@ impl Recording {
             "/camera/depth/units",
             t,
             serde_json::json!({"depth_scale": k.depth_scale}),
+        );
+    }
+
+    /// The edge points the localizer's fit used (crawler frame, plate surface).
+    pub fn edge_points(&mut self, t: Real, pts: &[planner_sdk::math::Point3]) {
+        let mut data = Vec::with_capacity(pts.len() * 12);
+        for p in pts {
+            for v in [p.x, p.y, p.z] {
+                data.extend_from_slice(&(v as f32).to_le_bytes());
+            }
+        }
+        let field = |name: &str, offset| PackedElementField {
+            name: name.into(),
+            offset,
+            r#type: NumericType::Float32 as i32,
+        };
+        self.points.log_with_time(
+            &PointCloud {
+                timestamp: Some(stamp(t)),
+                frame_id: "base_link".into(),
+                pose: identity_at(0.0, 0.0, 0.0),
+                point_stride: 12,
+                fields: vec![field("x", 0), field("y", 4), field("z", 8)],
+                data: data.into(),
+            },
+            nanos(t),
         );
     }
 

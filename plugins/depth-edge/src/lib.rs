@@ -42,6 +42,8 @@ pub struct DepthEdge {
     cfg: Config,
     samples: Vec<(Point3, f64)>,
     points: Vec<(f64, f64, f64)>,
+    /// The last parallel fit's edge points (crawler frame, plate surface).
+    edge: Vec<Point3>,
     scratch: Vec<f64>,
     raster: paper::Raster,
     best: Vec<f64>,
@@ -59,6 +61,7 @@ impl DepthEdge {
             cfg,
             samples: Vec::with_capacity(8192),
             points: Vec::with_capacity(1024),
+            edge: Vec::with_capacity(1024),
             scratch: Vec::with_capacity(1024),
             raster: paper::Raster::default(),
             best: Vec::with_capacity(256),
@@ -148,6 +151,9 @@ impl DepthEdge {
             }
         }
         let f = fit::robust_line(&self.points, 5e-4, &mut self.scratch);
+        self.edge.clear();
+        self.edge
+            .extend(self.points.iter().map(|&(x, y, _)| Point3::new(x, y, 0.0)));
         (seen, f)
     }
 
@@ -409,11 +415,16 @@ impl Localizer for DepthEdge {
         NAME
     }
 
+    fn edge_points(&self) -> &[Point3] {
+        &self.edge
+    }
+
     fn localize(
         &mut self,
         frame: &DepthFrame<'_>,
         ctx: &LocalizationContext<'_>,
     ) -> Result<Localization, PluginError> {
+        self.edge.clear();
         let k = frame.intrinsics;
         let expected = k.width as usize * k.height as usize;
         if frame.data.len() != expected {

@@ -4,7 +4,7 @@ use crate::camera::{CameraMount, DepthFrame};
 use crate::error::PluginError;
 use crate::estimate::{EdgeEstimate, Localization};
 use crate::frames::EdgeSide;
-use crate::math::Real;
+use crate::math::{Point3, Real};
 
 /// Everything a localizer knows about the frame beyond its pixels.
 #[derive(Debug, Clone, Copy)]
@@ -43,4 +43,11 @@ pub trait Localizer {
         frame: &DepthFrame<'_>,
         context: &LocalizationContext<'_>,
     ) -> Result<Localization, PluginError>;
+
+    /// The edge points the last frame's parallel-edge fit used, in the crawler frame (x
+    /// forward, y left, on the plate's top surface), m: what a viewer draws to show the
+    /// localizer's evidence. Empty when the plugin does not say (ABI 1.0 does not carry them).
+    fn edge_points(&self) -> &[Point3] {
+        &[]
+    }
 }
