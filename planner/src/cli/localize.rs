@@ -132,15 +132,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let mut cfg = match &a.config {
         None => Config::default(),
         Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .with_context(|| format!("cannot read {}", p.display()))?;
-            let value: Value = planner::mission::yaml::parse(&text).map_err(|f| {
-                let at = f
-                    .location
-                    .map(|l| format!(":{}:{}", l.line, l.column))
-                    .unwrap_or_default();
-                anyhow::anyhow!("{}{at}: {}", p.display(), f.message)
-            })?;
+            let value = super::read_settings(p)?;
             Config::from_json(&value.to_string())
                 .map_err(|e| anyhow::anyhow!("{}: depth-edge config: {e}", p.display()))?
         }

@@ -96,6 +96,21 @@ pub fn out(line: &str) -> std::io::Result<()> {
     o.write_all(b"\n")
 }
 
+/// Reads a settings file (a plugin's `config:` map as YAML or JSON), naming the file, line and
+/// column of a syntax error.
+pub fn read_settings(p: &std::path::Path) -> anyhow::Result<serde_json::Value> {
+    use anyhow::Context;
+    let text =
+        std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
+    planner::mission::yaml::parse(&text).map_err(|f| {
+        let at = f
+            .location
+            .map(|l| format!(":{}:{}", l.line, l.column))
+            .unwrap_or_default();
+        anyhow::anyhow!("{}{at}: {}", p.display(), f.message)
+    })
+}
+
 /// Writes a file of the run or plan, naming it when that fails.
 pub fn write_file(path: &std::path::Path, text: &str) -> anyhow::Result<()> {
     use anyhow::Context;

@@ -63,16 +63,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         );
     }
     if let Some(p) = &a.localization_config {
-        let text =
-            std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
-        let v: Value = planner::mission::yaml::parse(&text).map_err(|f| {
-            let at = f
-                .location
-                .map(|l| format!(":{}:{}", l.line, l.column))
-                .unwrap_or_default();
-            anyhow::anyhow!("{}{at}: {}", p.display(), f.message)
-        })?;
-        m.localization.plugin.config = v;
+        m.localization.plugin.config = super::read_settings(p)?;
     }
     // The recorded inputs stand in for the camera, the drive and the probe.
     m.localization.source = SourceSpec::Sim;
