@@ -154,6 +154,15 @@ const BUILTINS: &[Builtin] = &[
         },
     ),
     (
+        planner_realsense::NAME,
+        "frame source",
+        "Depth frames from an Intel RealSense D435/D435i, live (by serial or the first found) or a .bag playback, with the SDK's post-processing blocks; intrinsics from the device. Named in localization.source as realsense or {realsense: {...}}; the camera needs a build with --features realsense.",
+        || {
+            serde_json::to_string_pretty(&schemars::schema_for!(planner_realsense::RealsenseConfig))
+                .expect("a schema serialises")
+        },
+    ),
+    (
         "sim-ut",
         "probe",
         "The simulator's ultrasonic probe: spot thickness and line-scan indications over the world's flaws.",
