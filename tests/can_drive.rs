@@ -2,29 +2,15 @@
 //! in-memory bus, simulated CiA 402 drives or a frame-map crawler moving the simulator's
 //! crawler): complete runs, drive faults injected mid-leg, and `planner drive check`.
 
+mod common;
+use common::{planner, root, scratch};
+
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
-}
-
-fn planner(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_planner"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("planner runs")
-}
+use std::process::Output;
 
 fn out_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("planner-can-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    scratch("can", name)
 }
 
 fn run(mission: &Path, name: &str) -> (Output, PathBuf) {

@@ -1,24 +1,12 @@
 //! Runs the real `planner` binary on the example missions: validate, plan (table, JSON, SVG),
 //! schema; asserts exit codes and the numbers in the output.
 
+mod common;
+use common::{planner, root};
+
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
-}
-
-fn planner(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_planner"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("planner runs")
-}
+use std::process::Output;
 
 fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()

@@ -5,6 +5,9 @@
 //! The plugin libraries are workspace members, but `cargo test` does not link `cdylib`s: the
 //! first test to need them builds them with cargo into the same target folder and profile.
 
+mod common;
+use common::root;
+
 use planner::plugin_host::{HostError, LibLocalizer, Library};
 use planner_depth_edge::DepthEdge;
 use planner_scene::{Renderer, paper_plate, placements, profile, reference_mount};
@@ -54,13 +57,6 @@ fn lib(name: &str) -> PathBuf {
     let p = lib_dir().join(format!("lib{name}.so"));
     assert!(p.is_file(), "{} was not built", p.display());
     p
-}
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
 }
 
 #[test]

@@ -2,21 +2,15 @@
 //! simulated runs give identical bytes; a run killed mid-way leaves a file readable up to its
 //! last chunk.
 
+mod common;
+use common::{planner, root, scratch};
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
-}
-
 fn out_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("planner-mcap-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    scratch("mcap", name)
 }
 
 /// The example mission stopped at 20 s (frames go blank), recording every frame.
@@ -227,14 +221,6 @@ fn a_run_killed_mid_way_leaves_a_file_readable_to_its_last_chunk() {
     assert!(total > 100, "{total} messages read before the cut: {n:?}");
     assert!(n.get("/tf").copied().unwrap_or(0) > 50, "{n:?}");
     assert!(n.contains_key("/plan"), "{n:?}");
-}
-
-fn planner(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_planner"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("planner runs")
 }
 
 #[test]

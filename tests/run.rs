@@ -2,21 +2,15 @@
 //! (frames going blank mid-leg, a drive that stops answering, polished aluminium), each a safe
 //! stop with everything recorded so far kept.
 
+mod common;
+use common::{root, scratch};
+
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf()
-}
-
 fn out_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("planner-run-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    scratch("run", name)
 }
 
 fn run(mission: &Path, out: &Path) -> Output {
