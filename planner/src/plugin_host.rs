@@ -254,6 +254,14 @@ struct Instance {
 }
 
 impl Instance {
+    /// An instance of `lib`, which must be a plugin of `kind`, made from `config`.
+    fn create(lib: &Arc<Library>, kind: PluginKind, config: &str) -> Result<Instance, HostError> {
+        Ok(Instance {
+            this: lib.create(kind, config)?,
+            lib: lib.clone(),
+        })
+    }
+
     /// Calls into the plugin with an error out-parameter; the status becomes a result.
     fn call(
         &self,
@@ -281,12 +289,8 @@ pub struct LibLocalizer {
 impl LibLocalizer {
     /// Creates the library's localizer from `config` (JSON text).
     pub fn new(lib: &Arc<Library>, config: &str) -> Result<Self, HostError> {
-        let this = lib.create(PluginKind::Localizer, config)?;
         Ok(LibLocalizer {
-            i: Instance {
-                this,
-                lib: lib.clone(),
-            },
+            i: Instance::create(lib, PluginKind::Localizer, config)?,
         })
     }
 }
@@ -367,12 +371,8 @@ pub struct LibDrive {
 impl LibDrive {
     /// Creates the library's drive from `config` (JSON text).
     pub fn new(lib: &Arc<Library>, config: &str) -> Result<Self, HostError> {
-        let this = lib.create(PluginKind::Drive, config)?;
         Ok(LibDrive {
-            i: Instance {
-                this,
-                lib: lib.clone(),
-            },
+            i: Instance::create(lib, PluginKind::Drive, config)?,
         })
     }
 
@@ -433,12 +433,8 @@ pub struct LibProbe {
 impl LibProbe {
     /// Creates the library's probe from `config` (JSON text).
     pub fn new(lib: &Arc<Library>, config: &str) -> Result<Self, HostError> {
-        let this = lib.create(PluginKind::Probe, config)?;
         Ok(LibProbe {
-            i: Instance {
-                this,
-                lib: lib.clone(),
-            },
+            i: Instance::create(lib, PluginKind::Probe, config)?,
         })
     }
 
@@ -495,12 +491,8 @@ pub struct LibFrameSource {
 impl LibFrameSource {
     /// Creates the library's frame source from `config` (JSON text) and asks its intrinsics.
     pub fn new(lib: &Arc<Library>, config: &str) -> Result<Self, HostError> {
-        let this = lib.create(PluginKind::FrameSource, config)?;
         let mut s = LibFrameSource {
-            i: Instance {
-                this,
-                lib: lib.clone(),
-            },
+            i: Instance::create(lib, PluginKind::FrameSource, config)?,
             intrinsics: Intrinsics::D435_848X480,
         };
         let mut k = abi::intrinsics_to_abi(&s.intrinsics);
