@@ -3,7 +3,7 @@
 //! crawler): complete runs, drive faults injected mid-leg, and `planner drive check`.
 
 mod common;
-use common::{planner, root, scratch};
+use common::{mission_file, planner, root, run_mission, scratch, summary};
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -15,19 +15,7 @@ fn out_dir(name: &str) -> PathBuf {
 
 fn run(mission: &Path, name: &str) -> (Output, PathBuf) {
     let out = out_dir(name);
-    let o = planner(&[
-        "run",
-        mission.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
-    (o, out)
-}
-
-fn summary(out: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary.json"))
-        .expect("JSON")
+    (run_mission(mission, &out), out)
 }
 
 /// An example mission with `sim:` settings added to its drive config.
@@ -35,9 +23,7 @@ fn with_sim(mission: &str, name: &str, sim: &str) -> PathBuf {
     let text = std::fs::read_to_string(root().join("missions").join(mission)).unwrap();
     let at = text.find("    interface: sim\n").expect("interface line");
     let text = format!("{}    sim: {sim}\n{}", &text[..at], &text[at..]);
-    let path = std::env::temp_dir().join(format!("planner-can-{}-{name}.yaml", std::process::id()));
-    std::fs::write(&path, text).unwrap();
-    path
+    mission_file("can", name, &text)
 }
 
 fn assert_completed(mission: &str) {

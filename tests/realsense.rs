@@ -4,9 +4,11 @@
 //! Built only with the `realsense` feature; `PLANNER_REALSENSE_FIXTURE` names the fixture
 //! folder (`.ci/realsense` makes it).
 
+mod common;
+use common::{mission_file, planner, root, run_mission, scratch, summary};
+
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 fn fixture() -> PathBuf {
     PathBuf::from(std::env::var("PLANNER_REALSENSE_FIXTURE").expect(
@@ -29,10 +31,7 @@ fn localize(extra: &[&str]) -> Vec<Value> {
         "--json",
     ];
     args.extend_from_slice(extra);
-    let o = Command::new(env!("CARGO_BIN_EXE_planner"))
-        .args(&args)
-        .output()
-        .expect("planner runs");
+    let o = planner(&args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     String::from_utf8(o.stdout)
         .unwrap()
@@ -86,10 +85,7 @@ fn localize_on_the_recording_matches_the_frames_and_the_truth() {
 #[test]
 fn a_run_whose_camera_stops_mid_mission_stops_safely_with_the_reason() {
     // The recording's 20 frames stand for a camera that is then gone.
-    let text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/receipt-2x1-steel.yaml"),
-    )
-    .unwrap();
+    let text = std::fs::read_to_string(root().join("missions/receipt-2x1-steel.yaml")).unwrap();
     let bag = fixture().join("fixture.bag");
     let text = text.replace(
         "  config: {mode: robust}\n",
@@ -98,30 +94,16 @@ fn a_run_whose_camera_stops_mid_mission_stops_safely_with_the_reason() {
             bag.display()
         ),
     );
-    let dir = std::env::temp_dir().join(format!("planner-rs-run-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let mission = dir.join("m.yaml");
-    std::fs::write(&mission, text).unwrap();
-    let out = dir.join("run");
-    let o = Command::new(env!("CARGO_BIN_EXE_planner"))
-        .args([
-            "run",
-            mission.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ])
-        .output()
-        .expect("planner runs");
+    let mission = mission_file("rs", "camera-gone", &text);
+    let out = scratch("rs", "camera-gone");
+    let o = run_mission(&mission, &out);
     assert_eq!(
         o.status.code(),
         Some(4),
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let s: Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let s = summary(&out);
     assert_eq!(s["stop"]["kind"], "plugin-fault", "{}", s["stop"]);
     let m = s["stop"]["message"].as_str().unwrap();
     assert!(m.contains("fixture.bag ended after frame 20"), "{m}");

@@ -3,7 +3,7 @@
 //! last chunk.
 
 mod common;
-use common::{planner, root, scratch};
+use common::{mission_file, planner, root, run_mission, scratch, summary};
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -19,23 +19,11 @@ fn short_mission(name: &str) -> PathBuf {
     let text = text
         .replace("  seed: 1\n", "  seed: 1\n  blank_frames_after_s: 20\n")
         .replace("  depth_image_every: 10\n", "  depth_image_every: 1\n");
-    let p = std::env::temp_dir().join(format!("planner-mcap-{}-{name}.yaml", std::process::id()));
-    std::fs::write(&p, text).unwrap();
-    p
+    mission_file("mcap", name, &text)
 }
 
 fn run(mission: &Path, out: &Path) {
-    let o = Command::new(env!("CARGO_BIN_EXE_planner"))
-        .args([
-            "run",
-            mission.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ])
-        .current_dir(root())
-        .output()
-        .expect("planner runs");
+    let o = run_mission(mission, out);
     assert_eq!(
         o.status.code(),
         Some(4),
@@ -240,8 +228,7 @@ fn replay_reproduces_every_estimate_and_command_and_shows_what_another_setting_w
     );
     assert_eq!(v["estimates"]["count"], v["commands"]["count"]);
     // The replayed run stops where the recorded one did, for the same reason.
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let s = summary(&out);
     assert_eq!(v["stop"]["kind"], s["stop"]["kind"]);
 
     // The paper's raster on the same frames: other estimates, other commands.
@@ -305,8 +292,7 @@ fn replay_refuses_a_recording_without_every_frame() {
     let text = std::fs::read_to_string(root().join("missions/receipt-2x1-steel.yaml"))
         .unwrap()
         .replace("  seed: 1\n", "  seed: 1\n  blank_frames_after_s: 5\n");
-    let m = std::env::temp_dir().join(format!("planner-mcap-{}-sparse.yaml", std::process::id()));
-    std::fs::write(&m, text).unwrap();
+    let m = mission_file("mcap", "sparse", &text);
     let out = out_dir("sparse");
     run(&m, &out);
     let o = planner(&["replay", out.join("run.mcap").to_str().unwrap()]);

@@ -3,33 +3,14 @@
 //! stop with everything recorded so far kept.
 
 mod common;
-use common::{root, scratch};
+use common::{mission_file, root, run_mission as run, scratch, summary};
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
 fn out_dir(name: &str) -> PathBuf {
     scratch("run", name)
-}
-
-fn run(mission: &Path, out: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_planner"))
-        .args([
-            "run",
-            mission.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ])
-        .current_dir(root())
-        .output()
-        .expect("planner runs")
-}
-
-fn summary(out: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary.json"))
-        .expect("JSON")
 }
 
 fn csv_rows(path: &Path) -> Vec<Vec<String>> {
@@ -45,13 +26,11 @@ fn csv_rows(path: &Path) -> Vec<Vec<String>> {
 fn variant(name: &str, simulation: &str) -> PathBuf {
     let text = std::fs::read_to_string(root().join("missions/receipt-2x1-steel.yaml")).unwrap();
     let cut = text.find("\nsimulation:").unwrap();
-    let path = std::env::temp_dir().join(format!("planner-run-{}-{name}.yaml", std::process::id()));
-    std::fs::write(
-        &path,
-        format!("{}\nsimulation:\n{simulation}", &text[..cut]),
+    mission_file(
+        "run",
+        name,
+        &format!("{}\nsimulation:\n{simulation}", &text[..cut]),
     )
-    .unwrap();
-    path
 }
 
 #[test]
@@ -234,8 +213,7 @@ fn an_indication_gets_a_follow_up_scan_that_finds_its_boundary() {
         "  complete_loss_percent: 95\n  follow_up: true\n",
     );
     assert!(text.contains("follow_up: true"));
-    let m = std::env::temp_dir().join(format!("planner-run-{}-followup.yaml", std::process::id()));
-    std::fs::write(&m, text).unwrap();
+    let m = mission_file("run", "followup", &text);
     let out = out_dir("followup");
     let o = run(&m, &out);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

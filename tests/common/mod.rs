@@ -28,3 +28,30 @@ pub fn scratch(group: &str, name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&d);
     d
 }
+
+/// `planner run MISSION --out OUT --quiet`.
+pub fn run_mission(mission: &Path, out: &Path) -> Output {
+    planner(&[
+        "run",
+        mission.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ])
+}
+
+/// A run folder's `summary.json`.
+pub fn summary(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary.json"))
+        .expect("JSON")
+}
+
+/// Writes a mission variant to a temporary file named after `group` and `name`.
+pub fn mission_file(group: &str, name: &str, text: &str) -> PathBuf {
+    let p = std::env::temp_dir().join(format!(
+        "planner-{group}-{}-{name}.yaml",
+        std::process::id()
+    ));
+    std::fs::write(&p, text).unwrap();
+    p
+}
