@@ -161,7 +161,6 @@ pub struct Recording {
     json: BTreeMap<&'static str, Arc<RawChannel>>,
     image_every: u32,
     frames: u64,
-    bytes: Vec<u8>,
 }
 
 impl Recording {
@@ -322,7 +321,6 @@ impl Recording {
             json,
             image_every: m.recording.depth_image_every,
             frames: 0,
-            bytes: Vec::new(),
         })
     }
 
@@ -406,8 +404,8 @@ impl Recording {
         if self.image_every == 0 || !(self.frames - 1).is_multiple_of(self.image_every as u64) {
             return;
         }
-        self.bytes.clear();
-        self.bytes.extend(data.iter().flat_map(|v| v.to_le_bytes()));
+        // The message owns its pixels, so each image needs its own buffer.
+        let pixels: Vec<u8> = data.iter().flat_map(|v| v.to_le_bytes()).collect();
         let frame_id = "camera_depth_optical_frame".to_string();
         self.image.log_with_time(
             &RawImage {
@@ -417,7 +415,7 @@ impl Recording {
                 height: k.height,
                 encoding: "16UC1".into(),
                 step: 2 * k.width,
-                data: std::mem::take(&mut self.bytes).into(),
+                data: pixels.into(),
             },
             nanos(t),
         );
@@ -574,7 +572,6 @@ impl Recording {
 impl Drop for Recording {
     fn drop(&mut self) {
         let _ = self.close();
-        let _ = &self.ctx;
     }
 }
 
