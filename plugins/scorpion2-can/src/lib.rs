@@ -57,9 +57,22 @@ const SETTLE_CYCLE: std::time::Duration = std::time::Duration::from_millis(20);
 pub trait Inspect: Drive {
     /// The nodes' states and feedback.
     fn report(&self) -> Vec<NodeReport>;
-    /// Lets `d` pass repeating the last command every cycle, taking in feedback and running
-    /// the watchdogs (real time on a real bus, simulated time on `interface: sim`).
-    fn settle(&mut self, d: std::time::Duration) -> Result<(), PluginError>;
+    /// Lets `d` pass taking in feedback and running the watchdogs (real time on a real bus,
+    /// simulated time on `interface: sim`), without sending.
+    fn elapse(&mut self, d: std::time::Duration) -> Result<(), PluginError>;
+    /// Sends the last cycle's commands again.
+    fn resend(&mut self) -> Result<(), PluginError>;
+    /// Lets `d` pass repeating the last command every cycle, so the drives' deadline stays fed.
+    fn settle(&mut self, d: std::time::Duration) -> Result<(), PluginError> {
+        let mut left = d;
+        while !left.is_zero() {
+            let step = left.min(SETTLE_CYCLE);
+            self.elapse(step)?;
+            self.resend()?;
+            left -= step;
+        }
+        Ok(())
+    }
     /// Bus warnings seen (error-passive, controller restarts).
     fn warnings(&self) -> Vec<String>;
 }
@@ -69,15 +82,12 @@ impl Inspect for Scorpion2 {
         Scorpion2::report(self)
     }
 
-    fn settle(&mut self, d: std::time::Duration) -> Result<(), PluginError> {
-        let mut left = d;
-        while !left.is_zero() {
-            let step = left.min(SETTLE_CYCLE);
-            self.wait(step)?;
-            self.repeat()?;
-            left -= step;
-        }
-        Ok(())
+    fn elapse(&mut self, d: std::time::Duration) -> Result<(), PluginError> {
+        self.wait(d)
+    }
+
+    fn resend(&mut self) -> Result<(), PluginError> {
+        self.repeat()
     }
 
     fn warnings(&self) -> Vec<String> {
@@ -90,15 +100,13 @@ impl Inspect for Simulated {
         self.driver.report()
     }
 
-    fn settle(&mut self, d: std::time::Duration) -> Result<(), PluginError> {
-        let mut left = d;
-        while !left.is_zero() {
-            let step = left.min(SETTLE_CYCLE);
-            self.pass(step);
-            self.driver.repeat()?;
-            left -= step;
-        }
-        Ok(())
+    fn elapse(&mut self, d: std::time::Duration) -> Result<(), PluginError> {
+        self.pass(d);
+        self.driver.poll()
+    }
+
+    fn resend(&mut self) -> Result<(), PluginError> {
+        self.driver.repeat()
     }
 
     fn warnings(&self) -> Vec<String> {
