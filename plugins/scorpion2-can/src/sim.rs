@@ -38,16 +38,11 @@ pub fn bus(cfg: &Config, crawler: Crawler, plant: Option<Box<dyn Plant>>) -> Mem
     let s = &cfg.sim;
     match cfg.profile {
         ProfileName::Cia402 => {
-            let l = Cia402::new(
-                cfg.cia402.clone().expect("checked"),
-                crawler.wheel_radius,
-                crawler.counts_per_rev,
-            );
-            for (node, side, units) in l.units() {
+            for n in &cfg.cia402.as_ref().expect("checked").nodes {
                 bus.attach(Box::new(Cia402Device::new(DriveSpec {
-                    node,
-                    side,
-                    units,
+                    node: n.node_id,
+                    side: n.side,
+                    units: n.units(crawler.wheel_radius, crawler.counts_per_rev),
                     acceleration: s.acceleration_mm_s2 / 1000.0,
                     quick_stop_deceleration: s.quick_stop_deceleration_mm_s2 / 1000.0,
                     position_offset: s.position_offset,

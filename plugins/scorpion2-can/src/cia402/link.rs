@@ -58,6 +58,20 @@ fn one() -> f64 {
     1.0
 }
 
+impl NodeConfig {
+    /// The node's units on wheels of `radius` m, with the mission's `counts_per_rev` unless the
+    /// node gives its own.
+    pub fn units(&self, radius: f64, counts_per_rev: f64) -> WheelUnits {
+        WheelUnits {
+            radius,
+            counts_per_rev: self.counts_per_rev.unwrap_or(counts_per_rev),
+            gear_ratio: self.gear_ratio,
+            velocity_unit: self.velocity_unit,
+            invert: self.invert,
+        }
+    }
+}
+
 /// The CiA 402 profile's settings.
 #[derive(Debug, Clone, Serialize, Deserialize, JsonSchema, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -235,13 +249,7 @@ impl Cia402 {
             .nodes
             .iter()
             .map(|n| Node {
-                units: WheelUnits {
-                    radius,
-                    counts_per_rev: n.counts_per_rev.unwrap_or(counts_per_rev),
-                    gear_ratio: n.gear_ratio,
-                    velocity_unit: n.velocity_unit,
-                    invert: n.invert,
-                },
+                units: n.units(radius, counts_per_rev),
                 cfg: n.clone(),
                 nmt: None,
                 heartbeat: None,
@@ -257,14 +265,6 @@ impl Cia402 {
             nodes,
             last_heartbeat_sent: None,
         }
-    }
-
-    /// The units of each node, in configuration order (for simulated drives).
-    pub fn units(&self) -> Vec<(u8, Side, WheelUnits)> {
-        self.nodes
-            .iter()
-            .map(|n| (n.cfg.node_id, n.cfg.side, n.units))
-            .collect()
     }
 
     fn node_index(&self, id: u32, base: u32) -> Option<usize> {
