@@ -4,7 +4,8 @@
 //! zstd into the file. Run with `cargo bench -p planner --bench recording`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use planner::exec::recording::{Recording, Tick};
+use planner::exec::recording::Recording;
+use planner::exec::telemetry::{Telemetry, Tick};
 use planner_sdk::{EdgeEstimate, EdgeSide, EncoderCounts, EstimateQuality, Intrinsics, Pose2};
 use std::path::Path;
 

@@ -21,6 +21,8 @@ pub mod plan;
 pub mod plugin_host;
 pub mod replay;
 pub mod results;
+#[cfg(feature = "ros2")]
+pub mod ros2;
 pub mod sequence;
 pub mod transit;
 pub mod view;

@@ -82,7 +82,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let mut rec = Recorder::create(&out)
         .with_context(|| format!("cannot create the replay folder {}", out.display()))?;
     let mcap_path = out.join("run.mcap");
-    rec.recording = Some(
+    rec.observe(Box::new(
         exec::recording::Recording::create(
             &mcap_path,
             &plan,
@@ -93,7 +93,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             ],
         )
         .with_context(|| format!("cannot create {}", mcap_path.display()))?,
-    );
+    ));
     let result = exec::run(
         &plan,
         &mut b,
@@ -102,9 +102,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
         &RunOptions::default(),
         &mut |_| {},
     );
-    if let Some(mut r) = rec.recording.take() {
-        r.close()?;
-    }
+    rec.close_observers()
+        .map_err(|(name, e)| anyhow::anyhow!("cannot finish {name}: {e}"))?;
     let new = replay::read(&std::fs::read(&mcap_path)?)?;
     let (n_est, d_est) = replay::compare(&old_estimates, &new.estimates, ESTIMATE_FIELDS);
     let (n_cmd, d_cmd) = replay::compare(&old_commands, &new.commands, COMMAND_FIELDS);

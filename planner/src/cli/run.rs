@@ -33,6 +33,17 @@ pub struct Args {
     /// that `planner localize --bag` can re-run the localizer on exactly those frames.
     #[arg(long, value_name = "FILE.bag")]
     record: Option<PathBuf>,
+    /// Publish the run on ROS 2 (DDS domain from ROS_DOMAIN_ID, or --ros2-domain): /tf, the
+    /// depth image, /odom, /diagnostics, /planner/mission_state; commands on /planner/command.
+    /// A simulated run then goes at real time. Needs a build with `--features ros2`.
+    #[arg(long)]
+    ros2: bool,
+    /// The DDS domain for --ros2 (default: ROS_DOMAIN_ID, else 0).
+    #[arg(long, value_name = "ID", requires = "ros2")]
+    ros2_domain: Option<u32>,
+    /// Plan, then wait with the drive disabled for `start` on /planner/command (with --ros2).
+    #[arg(long, requires = "ros2")]
+    wait_start: bool,
 }
 
 /// UTC date and time from the system clock, as `YYYYMMDD-HHMMSS` and ISO 8601.
@@ -102,23 +113,31 @@ pub fn run(a: Args) -> Result<ExitCode> {
         ("drive", m.drive.plugin.as_str()),
         ("probe", m.probe.plugin.plugin.as_str()),
     ];
-    rec.recording = Some(
-        planner::exec::recording::Recording::create(
-            &dir.join("run.mcap"),
-            &plan,
-            &mission_text,
-            &plugins,
-        )
-        .with_context(|| format!("cannot create {}", dir.join("run.mcap").display()))?,
-    );
+    let mut recording = planner::exec::recording::Recording::create(
+        &dir.join("run.mcap"),
+        &plan,
+        &mission_text,
+        &plugins,
+    )
+    .with_context(|| format!("cannot create {}", dir.join("run.mcap").display()))?;
     if let Some(addr) = &a.live {
         let (host, port) = addr
             .rsplit_once(':')
             .and_then(|(h, p)| p.parse::<u16>().ok().map(|p| (h.to_string(), p)))
             .with_context(|| format!("--live {addr}: give HOST:PORT, e.g. 127.0.0.1:8765"))?;
-        let r = rec.recording.as_mut().expect("just created");
-        let bound = r.serve(&host, port)?;
+        let bound = recording.serve(&host, port)?;
         eprintln!("live view: open Foxglove and connect to ws://{host}:{bound}");
+    }
+    rec.observe(Box::new(recording));
+    // Ctrl-C is the e-stop: the executor halts the crawler at the next tick and keeps the records.
+    let mut opts = RunOptions::default();
+    if a.wait_start {
+        opts.start = Some(Default::default());
+    }
+    let estop = opts.estop.clone();
+    let _ = ctrlc::set_handler(move || estop.store(true, std::sync::atomic::Ordering::Relaxed));
+    if a.ros2 {
+        rec.observe(ros2_bridge(&a, &plan, &opts)?);
     }
     super::write_file(
         &dir.join("plan.json"),
@@ -147,24 +166,18 @@ pub fn run(a: Args) -> Result<ExitCode> {
             ));
         }
     };
-    // Ctrl-C is the e-stop: the executor halts the crawler at the next tick and keeps the records.
-    let opts = RunOptions::default();
-    let estop = opts.estop.clone();
-    let _ = ctrlc::set_handler(move || estop.store(true, std::sync::atomic::Ordering::Relaxed));
     // Watched live, a simulated run goes at the pace of the real one.
     let mut sim_clock = SimClock::default();
     let mut wall_clock = planner::exec::clock::WallClock::default();
-    let clock: &mut dyn planner::exec::clock::Clock = if a.live.is_some() {
+    let clock: &mut dyn planner::exec::clock::Clock = if a.live.is_some() || a.ros2 {
         &mut wall_clock
     } else {
         &mut sim_clock
     };
     let result = exec::run(&plan, &mut b, &mut rec, clock, &opts, &mut progress);
     bar.finish_and_clear();
-    if let Some(mut r) = rec.recording.take() {
-        r.close()
-            .with_context(|| format!("cannot finish {}", dir.join("run.mcap").display()))?;
-    }
+    rec.close_observers()
+        .map_err(|(name, e)| anyhow::anyhow!("cannot finish {name} in {}: {e}", dir.display()))?;
     let mut evaluation = planner::results::evaluate_folder(&m, &m.acceptance, &dir)?;
     if result.stop.kind != "completed" {
         evaluation.incomplete(&format!("{}: {}", result.stop.kind, result.stop.message));
@@ -217,4 +230,46 @@ pub fn run(a: Args) -> Result<ExitCode> {
         );
         Ok(ExitCode::from(EXIT_STOPPED))
     }
+}
+
+/// The ROS 2 bridge, as one more observer of the run.
+#[cfg(feature = "ros2")]
+fn ros2_bridge(
+    a: &Args,
+    plan: &planner::plan::Plan,
+    opts: &RunOptions,
+) -> Result<Box<dyn planner::exec::telemetry::Telemetry>> {
+    use planner::ros2::{Bridge, Plugins, Ros2Options, checked_domain};
+    let mut o = Ros2Options::from_env()?;
+    if let Some(d) = a.ros2_domain {
+        o.domain_id = checked_domain(d)?;
+    }
+    let m = &plan.mission;
+    let plugins = Plugins {
+        localizer: &m.localization.plugin.plugin,
+        drive: &m.drive.plugin,
+        probe: &m.probe.plugin.plugin,
+    };
+    let bridge = Bridge::start(plan, &plugins, &o, opts)?;
+    eprintln!(
+        "ROS 2: node /planner on DDS domain {}{}",
+        bridge.domain(),
+        if a.wait_start {
+            "; waiting for `start` on /planner/command"
+        } else {
+            ""
+        }
+    );
+    Ok(Box::new(bridge))
+}
+
+#[cfg(not(feature = "ros2"))]
+fn ros2_bridge(
+    _: &Args,
+    _: &planner::plan::Plan,
+    _: &RunOptions,
+) -> Result<Box<dyn planner::exec::telemetry::Telemetry>> {
+    anyhow::bail!(
+        "--ros2: this planner was built without ROS 2 support; build it with `cargo build --release -p planner --features ros2`"
+    )
 }

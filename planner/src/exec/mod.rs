@@ -13,6 +13,7 @@ pub mod fusion;
 pub mod recording;
 pub mod records;
 pub mod stats;
+pub mod telemetry;
 
 use crate::coverage::{self, Rect};
 use crate::legs::{direction, side_edges};
@@ -33,6 +34,7 @@ use stats::{Figures, Stat};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
+use telemetry::{MissionState, Phase};
 
 /// Past this distance beyond its raster start the edge ahead leaves too little plate for the
 /// parallel-edge raster (100 mm of raster plus 20 mm short of the edge), m.
@@ -42,7 +44,7 @@ const BLIND_MARGIN: Real = 0.12;
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Stop {
     /// `completed`, `clearance`, `localization-lost`, `drive-fault`, `plugin-fault`,
-    /// `watchdog`, `e-stop`, `leg-overrun` or `record-error`.
+    /// `watchdog`, `e-stop`, `stop-command`, `leg-overrun` or `record-error`.
     pub kind: &'static str,
     /// What happened, for people.
     pub message: String,
@@ -152,11 +154,15 @@ pub struct Progress {
     pub time_left: Real,
 }
 
-/// Options of a run.
+/// Options of a run, and the switches others (Ctrl-C, a ROS 2 command) turn while it goes.
 #[derive(Debug, Clone, Default)]
 pub struct RunOptions {
-    /// Set from outside to e-stop the run.
+    /// Set from outside to e-stop the run (quick stop, at the next tick).
     pub estop: Arc<AtomicBool>,
+    /// Set from outside to end the run with a controlled stop at the next tick.
+    pub stop: Arc<AtomicBool>,
+    /// When given, the run waits with the drive disabled until this is set (or a stop).
+    pub start: Option<Arc<AtomicBool>>,
 }
 
 /// The edge-relative frame of one leg.
@@ -313,12 +319,76 @@ impl Runner<'_> {
         }
     }
 
+    /// A stop asked for from outside: the drive brakes on its ramps rather than quick-stopping.
+    fn controlled_stop(&mut self, leg: Option<usize>) -> Halt {
+        let _ = self.b.drive.stop();
+        let message = "stop command received".to_string();
+        let _ = self.rec.log(
+            self.t,
+            &format!(
+                "STOP (stop-command) on leg {}: {message}",
+                leg.map_or("-".into(), |l| l.to_string())
+            ),
+        );
+        Stop {
+            kind: "stop-command",
+            message,
+            leg,
+            time_s: self.t,
+        }
+    }
+
+    /// Tells the observers where the mission is.
+    fn state(
+        &mut self,
+        phase: Phase,
+        leg: Option<usize>,
+        done: usize,
+        total: usize,
+        stop: Option<&Stop>,
+    ) {
+        let s = MissionState {
+            phase,
+            mission: &self.plan.mission.name,
+            leg,
+            legs_done: done,
+            legs_total: total,
+            stop,
+        };
+        let t = self.t;
+        self.rec.notify(|o| o.mission(t, &s));
+    }
+
+    /// Waits, drive disabled, for the start switch (or a stop) when the run was told to.
+    fn wait_for_start(&mut self) -> Result<(), Halt> {
+        let Some(start) = self.opts.start.clone() else {
+            return Ok(());
+        };
+        self.state(Phase::Waiting, None, 0, self.plan.legs.len(), None);
+        let _ = self.rec.log(self.t, "waiting for a start command");
+        // On the wall clock whatever the run's clock: nothing moves while waiting.
+        while !start.load(Ordering::Relaxed) {
+            if self.opts.estop.load(Ordering::Relaxed) {
+                return Err(self.halt("e-stop", "e-stop pressed".into(), None));
+            }
+            if self.opts.stop.load(Ordering::Relaxed) {
+                return Err(self.controlled_stop(None));
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        let _ = self.rec.log(self.t, "start command received");
+        Ok(())
+    }
+
     /// Advances one tick: the clock, the e-stop, the encoders. Returns the wheel displacements.
     fn tick(&mut self, leg: usize) -> Result<(Real, Real), Halt> {
         self.t += self.dt;
         self.clock.wait_until(self.t);
         if self.opts.estop.load(Ordering::Relaxed) {
             return Err(self.halt("e-stop", "e-stop pressed".into(), Some(leg)));
+        }
+        if self.opts.stop.load(Ordering::Relaxed) {
+            return Err(self.controlled_stop(Some(leg)));
         }
         let enc = match self.b.drive.encoders() {
             Ok(e) => e,
@@ -330,9 +400,8 @@ impl Runner<'_> {
                 ));
             }
         };
-        if let Some(r) = &mut self.rec.recording {
-            r.encoders(self.t, &enc);
-        }
+        let t = self.t;
+        self.rec.notify(|o| o.encoders(t, &enc));
         let m = &self.plan.mission.crawler;
         let per_count = std::f64::consts::TAU * m.wheel_radius / m.encoder_counts_per_rev as Real;
         let dl = (enc.left - self.enc.left) as Real * per_count;
@@ -418,9 +487,8 @@ impl Runner<'_> {
                 ));
             }
         };
-        if let Some(r) = &mut self.rec.recording {
-            r.frame(self.t, frame, &k);
-        }
+        let t = self.t;
+        self.rec.notify(|o| o.frame(t, frame, &k));
         let frame = DepthFrame {
             data: frame,
             intrinsics: &k,
@@ -435,9 +503,8 @@ impl Runner<'_> {
         };
         self.frames += 1;
         let result = self.b.localizer.localize(&frame, &ctx);
-        if let Some(r) = &mut self.rec.recording {
-            r.edge_points(self.t, self.b.localizer.edge_points());
-        }
+        let points = self.b.localizer.edge_points();
+        self.rec.notify(|o| o.edge_points(t, points));
         match result {
             Ok(Localization::Estimate(e)) => {
                 fusion.update(&e);
@@ -593,14 +660,9 @@ impl Runner<'_> {
                     cell(true_at.map(|p| p.y * 1e3), 1)
                 );
                 self.record(|r| r.gauge(&row))?;
-                if let Some(r) = &mut self.rec.recording {
-                    r.gauge(
-                        self.t,
-                        &format!("G{}", g.gauge + 1),
-                        (at.x, at.y),
-                        reading.thickness,
-                    );
-                }
+                let (t, id) = (self.t, format!("G{}", g.gauge + 1));
+                self.rec
+                    .notify(|o| o.gauge(t, &id, (at.x, at.y), reading.thickness));
                 self.result_gauges.push(GaugeTaken {
                     gauge: g.gauge,
                     at,
@@ -645,14 +707,9 @@ impl Runner<'_> {
                     cell(true_probe.map(|p| p.y * 1e3), 1)
                 );
                 self.record(|r| r.scan(&row))?;
-                if let Some(r) = &mut self.rec.recording {
-                    r.scan(
-                        self.t,
-                        leg.line.map_or(0, |l| l + 1),
-                        (probe_at.x, probe_at.y),
-                        &s,
-                    );
-                }
+                let (t, line) = (self.t, leg.line.map_or(0, |l| l + 1));
+                self.rec
+                    .notify(|o| o.scan(t, line, (probe_at.x, probe_at.y), &s));
                 // Recordable (A578 §7.3): a complete loss of back reflection, or an echo of at
                 // least half the reference amplitude.
                 let flagged = s.indication.is_some_and(|i| i.amplitude >= 0.5)
@@ -747,17 +804,14 @@ impl Runner<'_> {
                 cell(tx.map(|t| t.2 * 1e3), 1),
             );
             self.record(|r| r.track(&row))?;
-            if let Some(r) = &mut self.rec.recording {
+            if self.rec.observed() {
                 let drive = match self.b.drive.status() {
                     DriveStatus::Ready => "ready".to_string(),
                     DriveStatus::Stopped => "stopped".to_string(),
                     DriveStatus::Fault(f) => format!("fault: {f}"),
                     _ => "unknown".to_string(),
                 };
-                if lf.localize.is_some() {
-                    r.estimate(self.t, n, meas.as_ref(), refused.as_deref());
-                }
-                r.tick(&recording::Tick {
+                let tick = telemetry::Tick {
                     t: self.t,
                     leg: n,
                     pose: self.pose,
@@ -765,6 +819,13 @@ impl Runner<'_> {
                     cmd: (cmd.left, cmd.right),
                     drive: &drive,
                     truth: truth.map(|(tp, _)| tp),
+                };
+                let localizing = lf.localize.is_some();
+                self.rec.notify(|o| {
+                    if localizing {
+                        o.estimate(tick.t, n, meas.as_ref(), refused.as_deref());
+                    }
+                    o.tick(&tick);
                 });
             }
             (self.progress)(&Progress {
@@ -879,7 +940,9 @@ pub fn run(
     let mut follow_ups = 0;
     let mut done_lines: Vec<usize> = Vec::new();
     let mut legs_total = plan.legs.len();
+    let mut last_leg = None;
     let outcome = (|| -> Result<(), Halt> {
+        r.wait_for_start()?;
         if let Err(e) = r.b.source.start() {
             return Err(r.halt("plugin-fault", format!("{}: {e}", r.b.source.name()), None));
         }
@@ -895,9 +958,8 @@ pub fn run(
         }
         r.enc = match r.b.drive.encoders() {
             Ok(e) => {
-                if let Some(rec) = &mut r.rec.recording {
-                    rec.encoders(r.t, &e);
-                }
+                let t = r.t;
+                r.rec.notify(|o| o.encoders(t, &e));
                 e
             }
             Err(e) => {
@@ -916,9 +978,16 @@ pub fn run(
             let _ = r
                 .rec
                 .log(r.t, &format!("leg {} ({kind}) {}", leg.number, leg.travel));
-            if let Some(rec) = &mut r.rec.recording {
-                rec.leg(r.t, &leg, kind);
-            }
+            last_leg = Some(leg.number);
+            let t = r.t;
+            r.rec.notify(|o| o.leg(t, &leg, kind));
+            r.state(
+                Phase::Running,
+                Some(leg.number),
+                legs_done,
+                queue.len(),
+                None,
+            );
             r.drive_leg(&leg)?;
             r.time_left -= leg.duration;
             legs_done += 1;
@@ -986,6 +1055,18 @@ pub fn run(
     let _ = r
         .rec
         .log(r.t, &format!("end: {} ({})", stop.kind, stop.message));
+    let phase = if stop.kind == "completed" {
+        Phase::Completed
+    } else {
+        Phase::Stopped
+    };
+    r.state(
+        phase,
+        stop.leg.or(last_leg),
+        legs_done,
+        legs_total,
+        Some(&stop),
+    );
     // Coverage along the recorded probe track: strips between consecutive scanning ticks.
     let half = m.probe.footprint_width / 2.0;
     let strips: Vec<Rect> = r

@@ -5,6 +5,7 @@
 //! `base_link_truth` in simulation. Well-known Foxglove schemas where one fits; JSON with a
 //! JSON Schema for the engine's own records; the localizer's edge points as a point cloud.
 
+use super::telemetry::{Level, MissionState, Telemetry, Tick};
 use crate::mission::model::Mission;
 use crate::plan::Plan;
 use foxglove::messages::packed_element_field::NumericType;
@@ -17,7 +18,7 @@ use foxglove::{
     Channel, ChannelBuilder, Context, McapWriteOptions, McapWriter, RawChannel, Schema,
 };
 use planner_sdk::math::Real;
-use planner_sdk::{CameraMount, Intrinsics, Pose2};
+use planner_sdk::{CameraMount, Intrinsics};
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::path::Path;
@@ -25,17 +26,6 @@ use std::sync::Arc;
 
 /// Chunk size: small enough that a power cut loses little, large enough to compress well.
 const CHUNK_BYTES: u64 = 1 << 20;
-
-/// Log levels of `/rosout`, as Foxglove's `Log` numbers them.
-#[derive(Debug, Clone, Copy)]
-pub enum Level {
-    /// Information.
-    Info = 2,
-    /// A warning.
-    Warning = 3,
-    /// An error (a stop).
-    Error = 4,
-}
 
 fn stamp(t: Real) -> Timestamp {
     let ns = (t.max(0.0) * 1e9).round() as u64;
@@ -57,11 +47,15 @@ fn yaw(h: Real) -> Quaternion {
 
 /// The optical frame's orientation in `base_link`: the mount's yaw, pitch (positive looks down)
 /// and roll, then the optical convention (z along the view, x right, y down).
-fn optical(m: &CameraMount) -> Quaternion {
+pub(crate) fn optical_rotation(m: &CameraMount) -> nalgebra::UnitQuaternion<Real> {
     let mount = nalgebra::UnitQuaternion::from_euler_angles(m.roll, m.pitch, m.yaw);
     let to_optical =
         nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(0.5, -0.5, 0.5, -0.5));
-    let q = mount * to_optical;
+    mount * to_optical
+}
+
+fn optical(m: &CameraMount) -> Quaternion {
+    let q = optical_rotation(m);
     Quaternion {
         x: q.i,
         y: q.j,
@@ -120,24 +114,6 @@ fn object(props: &[(&str, &str)]) -> serde_json::Value {
         p.insert((*k).into(), serde_json::json!({"type": ty}));
     }
     serde_json::json!({"type": "object", "properties": p})
-}
-
-/// What one control tick records.
-pub struct Tick<'a> {
-    /// Run time, s.
-    pub t: Real,
-    /// Leg number.
-    pub leg: usize,
-    /// The fused pose in the plate frame.
-    pub pose: Pose2,
-    /// Fused distance to the followed edge, skew, distance to the edge ahead, m / rad.
-    pub state: (Real, Real, Real),
-    /// Wheel commands, m/s.
-    pub cmd: (Real, Real),
-    /// The drive's state.
-    pub drive: &'a str,
-    /// The true pose, in simulation.
-    pub truth: Option<Pose2>,
 }
 
 /// The open recording.
@@ -279,6 +255,19 @@ impl Recording {
                 &[("depth_scale", "number")][..],
             ),
             (
+                "/mission/state",
+                "planner.MissionState",
+                &[
+                    ("state", "string"),
+                    ("mission", "string"),
+                    ("leg", "integer?"),
+                    ("legs_done", "integer"),
+                    ("legs_total", "integer"),
+                    ("stop_kind", "string?"),
+                    ("stop_message", "string?"),
+                ][..],
+            ),
+            (
                 "/mission/leg",
                 "planner.Leg",
                 &[
@@ -348,9 +337,15 @@ impl Recording {
             );
         }
     }
+}
+
+impl Telemetry for Recording {
+    fn name(&self) -> String {
+        "run.mcap".into()
+    }
 
     /// One control tick: transforms, fused state, wheel commands, drive state.
-    pub fn tick(&mut self, k: &Tick<'_>) {
+    fn tick(&mut self, k: &Tick<'_>) {
         if self.server.is_some()
             && k.t - self.last_statics >= 1.0
             && let Some((tf_static, camera, scene, drawn)) = &self.statics
@@ -399,7 +394,7 @@ impl Recording {
     }
 
     /// A depth frame the localizer used (every `depth_image_every`th) with its calibration.
-    pub fn frame(&mut self, t: Real, data: &[u16], k: &Intrinsics) {
+    fn frame(&mut self, t: Real, data: &[u16], k: &Intrinsics) {
         self.frames += 1;
         if self.image_every == 0 || !(self.frames - 1).is_multiple_of(self.image_every as u64) {
             return;
@@ -443,7 +438,7 @@ impl Recording {
     }
 
     /// The edge points the localizer's fit used (crawler frame, plate surface).
-    pub fn edge_points(&mut self, t: Real, pts: &[planner_sdk::math::Point3]) {
+    fn edge_points(&mut self, t: Real, pts: &[planner_sdk::math::Point3]) {
         let mut data = Vec::with_capacity(pts.len() * 12);
         for p in pts {
             for v in [p.x, p.y, p.z] {
@@ -469,7 +464,7 @@ impl Recording {
     }
 
     /// The encoder counts read at a tick (what replay feeds back as the drive).
-    pub fn encoders(&mut self, t: Real, e: &planner_sdk::EncoderCounts) {
+    fn encoders(&mut self, t: Real, e: &planner_sdk::EncoderCounts) {
         self.json(
             "/drive/encoders",
             t,
@@ -478,7 +473,7 @@ impl Recording {
     }
 
     /// The localizer's answer for a frame.
-    pub fn estimate(
+    fn estimate(
         &mut self,
         t: Real,
         leg: usize,
@@ -500,7 +495,7 @@ impl Recording {
     }
 
     /// A spot thickness reading.
-    pub fn gauge(&mut self, t: Real, id: &str, at: (Real, Real), thickness: Real) {
+    fn gauge(&mut self, t: Real, id: &str, at: (Real, Real), thickness: Real) {
         self.json(
             "/probe/gauge",
             t,
@@ -510,7 +505,7 @@ impl Recording {
     }
 
     /// A line-scan sample.
-    pub fn scan(&mut self, t: Real, line: usize, at: (Real, Real), s: &planner_sdk::ScanSample) {
+    fn scan(&mut self, t: Real, line: usize, at: (Real, Real), s: &planner_sdk::ScanSample) {
         self.json(
             "/probe/scan",
             t,
@@ -528,7 +523,7 @@ impl Recording {
     }
 
     /// A leg starting.
-    pub fn leg(&mut self, t: Real, leg: &crate::plan::PlannedLeg, kind: &str) {
+    fn leg(&mut self, t: Real, leg: &crate::plan::PlannedLeg, kind: &str) {
         self.json(
             "/mission/leg",
             t,
@@ -539,8 +534,12 @@ impl Recording {
         );
     }
 
+    fn mission(&mut self, t: Real, s: &MissionState<'_>) {
+        self.json("/mission/state", t, s.to_json());
+    }
+
     /// A log line (`/rosout`).
-    pub fn log(&mut self, t: Real, level: Level, text: &str) {
+    fn log(&mut self, t: Real, level: Level, text: &str) {
         self.log.log_with_time(
             &Log {
                 timestamp: Some(stamp(t)),
@@ -554,8 +553,7 @@ impl Recording {
         );
     }
 
-    /// Writes the index and closes the file (and stops the live server).
-    pub fn close(&mut self) -> std::io::Result<()> {
+    fn close(&mut self) -> std::io::Result<()> {
         if let Some(s) = self.server.take() {
             drop(s.stop());
         }

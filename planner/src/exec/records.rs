@@ -1,6 +1,7 @@
 //! The run's records, written as the run goes (each row flushed), so an abort or a crash loses
 //! nothing: `track.csv` (per tick), `gauges.csv`, `scans.csv` and `log.txt`.
 
+use super::telemetry::{Level, Telemetry};
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -17,8 +18,8 @@ pub const SCANS_HEADER: &str = "time_s,leg,line,x_mm,y_mm,back_wall_percent,indi
 
 /// The open record files of a run.
 pub struct Recorder {
-    /// The Foxglove recording (`run.mcap`), when one is being written.
-    pub recording: Option<super::recording::Recording>,
+    /// The run's observers (the Foxglove recording, the ROS 2 bridge), told of every tick.
+    observers: Vec<Box<dyn Telemetry>>,
     dir: PathBuf,
     track: BufWriter<File>,
     gauges: BufWriter<File>,
@@ -40,7 +41,7 @@ impl Recorder {
     pub fn create(dir: &Path) -> std::io::Result<Recorder> {
         std::fs::create_dir_all(dir)?;
         Ok(Recorder {
-            recording: None,
+            observers: Vec::new(),
             dir: dir.to_path_buf(),
             track: open(dir, "track.csv", Some(TRACK_HEADER))?,
             gauges: open(dir, "gauges.csv", Some(GAUGES_HEADER))?,
@@ -75,19 +76,47 @@ impl Recorder {
         Self::row(&mut self.scans, line)
     }
 
-    /// A `log.txt` line, stamped with the run time (and on `/rosout`: stops as errors).
+    /// A `log.txt` line, stamped with the run time, and told to the observers (stops as
+    /// errors, refusals and failures as warnings).
     pub fn log(&mut self, time_s: f64, line: &str) -> std::io::Result<()> {
-        if let Some(r) = &mut self.recording {
-            let level = if line.starts_with("STOP") {
-                super::recording::Level::Error
-            } else if line.contains("refused") || line.contains("could not") {
-                super::recording::Level::Warning
-            } else {
-                super::recording::Level::Info
-            };
-            r.log(time_s, level, line);
-        }
+        let level = if line.starts_with("STOP") {
+            Level::Error
+        } else if line.contains("refused") || line.contains("could not") {
+            Level::Warning
+        } else {
+            Level::Info
+        };
+        self.notify(|o| o.log(time_s, level, line));
         Self::row(&mut self.log, &format!("[{time_s:9.2} s] {line}"))
+    }
+
+    /// Adds an observer of the run.
+    pub fn observe(&mut self, o: Box<dyn Telemetry>) {
+        self.observers.push(o);
+    }
+
+    /// Whether anyone watches (so that the loop skips preparing what nobody reads).
+    pub fn observed(&self) -> bool {
+        !self.observers.is_empty()
+    }
+
+    /// Tells every observer.
+    pub fn notify(&mut self, mut f: impl FnMut(&mut dyn Telemetry)) {
+        for o in &mut self.observers {
+            f(o.as_mut());
+        }
+    }
+
+    /// Closes every observer (all of them, even after one fails); the first failure is
+    /// returned with the observer's name.
+    pub fn close_observers(&mut self) -> Result<(), (String, std::io::Error)> {
+        let mut first = None;
+        for mut o in self.observers.drain(..) {
+            if let Err(e) = o.close() {
+                first.get_or_insert((o.name(), e));
+            }
+        }
+        first.map_or(Ok(()), Err)
     }
 }
 
