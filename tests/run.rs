@@ -3,7 +3,7 @@
 //! stop with everything recorded so far kept.
 
 mod common;
-use common::{mission_file, root, run_mission as run, scratch, summary};
+use common::{mission_file, planner, root, run_mission as run, scratch, summary};
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -203,6 +203,133 @@ fn the_e_stop_path_halts_the_run() {
     );
 }
 
+/// An observer that keeps the mission's phases and counts ticks.
+#[derive(Default)]
+struct Phases(std::rc::Rc<std::cell::RefCell<(Vec<&'static str>, usize)>>);
+
+impl planner::exec::telemetry::Telemetry for Phases {
+    fn name(&self) -> String {
+        "phases".into()
+    }
+    fn tick(&mut self, _: &planner::exec::telemetry::Tick<'_>) {
+        self.0.borrow_mut().1 += 1;
+    }
+    fn mission(&mut self, _: f64, s: &planner::exec::telemetry::MissionState<'_>) {
+        let mut p = self.0.borrow_mut();
+        if p.0.last() != Some(&s.phase.as_str()) {
+            p.0.push(s.phase.as_str());
+        }
+    }
+    fn close(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// Runs the example mission with `opts`, `progress` watching, and an observer of its phases.
+fn run_with(
+    name: &str,
+    opts: &planner::exec::RunOptions,
+    progress: &mut dyn FnMut(&planner::exec::Progress),
+) -> (
+    planner::exec::RunResult,
+    planner_sdk::DriveStatus,
+    Vec<&'static str>,
+    usize,
+    std::path::PathBuf,
+) {
+    use planner::exec::{self, backends, clock::SimClock, records::Recorder};
+    let m = planner::load(&root().join("missions/receipt-2x1-steel.yaml")).unwrap();
+    let plan = planner::plan(&m);
+    let out = out_dir(name);
+    let mut rec = Recorder::create(&out).unwrap();
+    let phases = Phases::default();
+    let seen = phases.0.clone();
+    rec.observe(Box::new(phases));
+    let mut b = backends::build(&m).unwrap();
+    let r = exec::run(
+        &plan,
+        &mut b,
+        &mut rec,
+        &mut SimClock::default(),
+        opts,
+        progress,
+    );
+    rec.close_observers().unwrap();
+    let (p, ticks) = seen.borrow().clone();
+    (r, b.drive.status(), p, ticks, out)
+}
+
+#[test]
+fn a_stop_command_brakes_the_crawler_rather_than_quick_stopping_it() {
+    use std::sync::atomic::Ordering;
+    let opts = planner::exec::RunOptions::default();
+    let flag = opts.stop.clone();
+    let (r, drive, phases, ticks, out) = run_with("stop-command", &opts, &mut |p| {
+        if p.driven > 0.1 {
+            flag.store(true, Ordering::Relaxed);
+        }
+    });
+    assert_eq!(r.stop.kind, "stop-command", "{:?}", r.stop);
+    assert_eq!(r.legs_done, 0);
+    assert!(
+        ticks > 10 && r.path.len() == ticks,
+        "the track up to the stop is kept"
+    );
+    // The drive was told to stop on its ramps, not e-stopped: it is still enabled.
+    assert_eq!(drive, planner_sdk::DriveStatus::Ready);
+    assert_eq!(phases, ["running", "stopped"]);
+    let log = std::fs::read_to_string(out.join("log.txt")).unwrap();
+    assert!(log.contains("STOP (stop-command) on leg 1"), "{log}");
+}
+
+#[test]
+fn a_run_told_to_wait_for_start_keeps_the_drive_disabled_until_then() {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    // Stopped while waiting: nothing was enabled, nothing moved.
+    let opts = planner::exec::RunOptions {
+        start: Some(Arc::new(AtomicBool::new(false))),
+        ..Default::default()
+    };
+    let stop = opts.stop.clone();
+    let stopper = std::thread::spawn(move || {
+        std::thread::sleep(std::time::Duration::from_millis(300));
+        stop.store(true, Ordering::Relaxed);
+    });
+    let (r, drive, phases, ticks, out) = run_with("wait-stopped", &opts, &mut |_| {});
+    stopper.join().unwrap();
+    assert_eq!(r.stop.kind, "stop-command");
+    assert_eq!((ticks, r.frames, r.legs_done), (0, 0, 0));
+    assert_eq!(drive, planner_sdk::DriveStatus::Stopped, "never enabled");
+    assert_eq!(phases, ["waiting", "stopped"]);
+    assert!(
+        std::fs::read_to_string(out.join("log.txt"))
+            .unwrap()
+            .contains("waiting for a start command")
+    );
+
+    // Started from another thread: the run goes, from its first tick.
+    let start = Arc::new(AtomicBool::new(false));
+    let opts = planner::exec::RunOptions {
+        start: Some(start.clone()),
+        ..Default::default()
+    };
+    let starter = std::thread::spawn(move || {
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        start.store(true, Ordering::Relaxed);
+    });
+    let estop = opts.estop.clone();
+    let (r, _, phases, ticks, _) = run_with("wait-started", &opts, &mut |p| {
+        if p.driven > 0.05 {
+            estop.store(true, Ordering::Relaxed);
+        }
+    });
+    starter.join().unwrap();
+    assert_eq!(r.stop.kind, "e-stop");
+    assert!(ticks > 5);
+    assert_eq!(phases, ["waiting", "running", "stopped"]);
+}
+
 #[test]
 fn an_indication_gets_a_follow_up_scan_that_finds_its_boundary() {
     // A578 §7.3 on the example plate: a 225 mm square rastered around the lamination at
@@ -355,4 +482,25 @@ fn a_stopped_run_is_never_accepted_on_its_partial_scan() {
         text.contains("Not evaluated against ASTM A578 level C"),
         "{text}"
     );
+}
+
+#[cfg(not(feature = "ros2"))]
+#[test]
+fn ros2_in_a_build_without_it_says_how_to_get_it_and_drives_nothing() {
+    let out = out_dir("no-ros2");
+    let o = planner(&[
+        "run",
+        "missions/receipt-2x1-steel.yaml",
+        "--ros2",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("built without ROS 2 support") && err.contains("--features ros2"),
+        "{err}"
+    );
+    assert!(!out.exists(), "no run folder for a run that never started");
 }

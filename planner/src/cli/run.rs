@@ -98,6 +98,19 @@ pub fn run(a: Args) -> Result<ExitCode> {
         );
         return Ok(ExitCode::from(EXIT_INFEASIBLE));
     }
+    // Ctrl-C is the e-stop: the executor halts the crawler at the next tick and keeps the records.
+    let mut opts = RunOptions::default();
+    if a.wait_start {
+        opts.start = Some(Default::default());
+    }
+    let estop = opts.estop.clone();
+    let _ = ctrlc::set_handler(move || estop.store(true, std::sync::atomic::Ordering::Relaxed));
+    // Joined before the run folder exists, so that a bridge that cannot start leaves nothing.
+    let bridge = if a.ros2 {
+        Some(ros2_bridge(&a, &plan, &opts)?)
+    } else {
+        None
+    };
     let (stamp, iso) = utc_now();
     let dir = a
         .out
@@ -129,15 +142,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
         eprintln!("live view: open Foxglove and connect to ws://{host}:{bound}");
     }
     rec.observe(Box::new(recording));
-    // Ctrl-C is the e-stop: the executor halts the crawler at the next tick and keeps the records.
-    let mut opts = RunOptions::default();
-    if a.wait_start {
-        opts.start = Some(Default::default());
-    }
-    let estop = opts.estop.clone();
-    let _ = ctrlc::set_handler(move || estop.store(true, std::sync::atomic::Ordering::Relaxed));
-    if a.ros2 {
-        rec.observe(ros2_bridge(&a, &plan, &opts)?);
+    if let Some(bridge) = bridge {
+        rec.observe(bridge);
     }
     super::write_file(
         &dir.join("plan.json"),
