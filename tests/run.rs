@@ -3,7 +3,7 @@
 //! stop with everything recorded so far kept.
 
 mod common;
-use common::{mission_file, planner, root, run_mission as run, scratch, summary};
+use common::{mission_file, root, run_mission as run, scratch, summary};
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -488,7 +488,7 @@ fn a_stopped_run_is_never_accepted_on_its_partial_scan() {
 #[test]
 fn ros2_in_a_build_without_it_says_how_to_get_it_and_drives_nothing() {
     let out = out_dir("no-ros2");
-    let o = planner(&[
+    let o = common::planner(&[
         "run",
         "missions/receipt-2x1-steel.yaml",
         "--ros2",

@@ -56,6 +56,9 @@ pub enum Ros2Error {
     /// A domain id outside DDS's range.
     #[error("ROS 2: domain id {0} is out of range (0 to 232)")]
     Domain(u32),
+    /// `ROS_DOMAIN_ID` set to something that is not a number.
+    #[error("ROS 2: ROS_DOMAIN_ID={0:?} is not a domain id (a number from 0 to 232)")]
+    DomainEnv(String),
 }
 
 /// How the bridge joins the ROS 2 graph.
@@ -74,7 +77,7 @@ impl Ros2Options {
             Ok(v) if !v.trim().is_empty() => v
                 .trim()
                 .parse::<u32>()
-                .map_err(|_| Ros2Error::Domain(u32::MAX))?,
+                .map_err(|_| Ros2Error::DomainEnv(v.clone()))?,
             _ => 0,
         };
         Ok(Ros2Options {
