@@ -1,7 +1,9 @@
 //! What recording `run.mcap` costs per control tick: the transforms, fused state, command and
 //! drive status of a tick, the localizer's estimate, the encoders, and (every
 //! `depth_image_every` ticks) the 848×480 depth image with its calibration, compressed with
-//! zstd into the file. Run with `cargo bench -p planner --bench recording`.
+//! zstd into the file. Run with `cargo bench -p planner --bench recording`; with
+//! `--features ros2`, the same ticks published by the ROS 2 bridge too, with nobody listening
+//! and with a subscriber taking every sample.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use planner::exec::recording::Recording;
@@ -37,34 +39,7 @@ fn bench(c: &mut Criterion) {
         (0, "tick without images"),
     ] {
         let mut rec = Recording::create(&dir.join("bench.mcap"), &plan, MISSION, &[]).unwrap();
-        let mut t = 0.0;
-        let mut ticks = 0u64;
-        c.bench_function(name, |b| {
-            b.iter(|| {
-                t += 0.1;
-                ticks += 1;
-                rec.encoders(
-                    t,
-                    &EncoderCounts {
-                        left: ticks as i64,
-                        right: ticks as i64,
-                    },
-                );
-                if every == 1 {
-                    rec.frame(t, &frame, &k);
-                }
-                rec.estimate(t, 1, Some(&e), None);
-                rec.tick(&Tick {
-                    t,
-                    leg: 1,
-                    pose: Pose2::new(0.5, 0.2, 0.0),
-                    state: (0.2, 0.0, 1.4),
-                    cmd: (0.04, 0.04),
-                    drive: "ready",
-                    truth: Some(Pose2::new(0.5, 0.2, 0.0)),
-                });
-            })
-        });
+        let ticks = run(c, name, &mut rec, every == 1, &frame, &k, &e);
         rec.close().unwrap();
         let size = std::fs::metadata(dir.join("bench.mcap")).unwrap().len();
         eprintln!(
@@ -75,6 +50,135 @@ fn bench(c: &mut Criterion) {
         );
     }
     let _ = std::fs::remove_dir_all(dir);
+    #[cfg(feature = "ros2")]
+    ros2(c, &plan, &frame, &k, &e);
+}
+
+/// Ticks `o` as the control loop does, for as long as criterion asks; returns how many.
+fn run(
+    c: &mut Criterion,
+    name: &str,
+    o: &mut dyn Telemetry,
+    image: bool,
+    frame: &[u16],
+    k: &Intrinsics,
+    e: &EdgeEstimate,
+) -> u64 {
+    let mut t = 0.0;
+    let mut ticks = 0u64;
+    c.bench_function(name, |b| {
+        b.iter(|| {
+            t += 0.1;
+            ticks += 1;
+            o.encoders(
+                t,
+                &EncoderCounts {
+                    left: ticks as i64,
+                    right: ticks as i64,
+                },
+            );
+            if image {
+                o.frame(t, frame, k);
+            }
+            o.estimate(t, 1, Some(e), None);
+            o.tick(&Tick {
+                t,
+                leg: 1,
+                pose: Pose2::new(0.5, 0.2, 0.0),
+                state: (0.2, 0.0, 1.4),
+                cmd: (0.04, 0.04),
+                drive: "ready",
+                truth: Some(Pose2::new(0.5, 0.2, 0.0)),
+            });
+        })
+    });
+    ticks
+}
+
+/// The ROS 2 bridge's cost per tick, alone on its domain and with a subscriber taking the images.
+#[cfg(feature = "ros2")]
+fn ros2(
+    c: &mut Criterion,
+    plan: &planner::plan::Plan,
+    frame: &[u16],
+    k: &Intrinsics,
+    e: &EdgeEstimate,
+) {
+    use planner::ros2::msg::{Image, Typed};
+    use planner::ros2::{Bridge, Plugins, Ros2Options};
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+    let domain = 180 + (std::process::id() % 40) as u16;
+    let opts = Ros2Options {
+        domain_id: domain,
+        epoch_ns: 0,
+    };
+    let plugins = Plugins {
+        localizer: "depth-edge",
+        drive: "sim",
+        probe: "sim-ut",
+    };
+    let switches = planner::exec::RunOptions::default();
+    let mut bridge = Bridge::start(plan, &plugins, &opts, &switches).unwrap();
+    run(
+        c,
+        "ROS 2 tick with a depth image, nobody listening",
+        &mut bridge,
+        true,
+        frame,
+        k,
+        e,
+    );
+    let (quit, got) = (
+        Arc::new(AtomicBool::new(false)),
+        Arc::new(AtomicU64::new(0)),
+    );
+    let listener = {
+        let (quit, got) = (quit.clone(), got.clone());
+        std::thread::spawn(move || {
+            use ros2_client::*;
+            let ctx = Context::with_options(ContextOptions::new().domain_id(domain)).unwrap();
+            let mut node = ctx
+                .new_node(NodeName::new("/", "bench").unwrap(), NodeOptions::new())
+                .unwrap();
+            let qos = QosProfile::subscription_default()
+                .reliability_reliable(qos::WhenFull::DEFAULT)
+                .history(qos::History::KeepLast { depth: 2 });
+            let t = node
+                .create_topic(
+                    &Name::parse("/camera/depth/image_rect_raw").unwrap(),
+                    MessageTypeName::new(Image::TYPE.0, Image::TYPE.1),
+                    &qos,
+                )
+                .unwrap();
+            let sub = node.create_subscription::<Image>(&t, Some(qos)).unwrap();
+            while !quit.load(Ordering::Relaxed) {
+                while let Ok(Some(_)) = sub.take() {
+                    got.fetch_add(1, Ordering::Relaxed);
+                }
+                std::thread::sleep(std::time::Duration::from_millis(1));
+            }
+        })
+    };
+    // Let discovery match the two before measuring.
+    std::thread::sleep(std::time::Duration::from_secs(2));
+    let ticks = run(
+        c,
+        "ROS 2 tick with a depth image, one subscriber",
+        &mut bridge,
+        true,
+        frame,
+        k,
+        e,
+    );
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    quit.store(true, Ordering::Relaxed);
+    listener.join().unwrap();
+    eprintln!(
+        "ROS 2: the subscriber took {} of {ticks} images (keep last 2; the rest superseded)",
+        got.load(Ordering::Relaxed)
+    );
+    bridge.close().unwrap();
 }
 
 criterion_group!(benches, bench);
