@@ -198,6 +198,15 @@ const DRIVE: usize = 1;
 const PROBE: usize = 2;
 const MISSION: usize = 3;
 
+/// What the diagnostics count over the run.
+#[derive(Debug, Default)]
+struct Counts {
+    frames: u64,
+    refused: u64,
+    gauges: u64,
+    indications: u64,
+}
+
 /// The running bridge.
 pub struct Bridge {
     domain: u16,
@@ -216,6 +225,7 @@ pub struct Bridge {
     last_diagnostics: Option<Real>,
     last_pose: Option<(Real, Pose2)>,
     statics: TFMessage,
+    counts: Counts,
     dropped: u64,
     _node: Node,
     _context: Context,
@@ -308,6 +318,7 @@ impl Bridge {
             last_diagnostics: None,
             last_pose: None,
             statics,
+            counts: Counts::default(),
             dropped: 0,
             _node: node,
             _context: context,
@@ -552,16 +563,10 @@ impl Telemetry for Bridge {
     }
 
     fn estimate(&mut self, t: Real, _leg: usize, e: Option<&EdgeEstimate>, refused: Option<&str>) {
+        self.counts.frames += 1;
+        let frames = self.counts.frames.to_string();
         let c = &mut self.components[LOCALIZER];
-        let count = |c: &Component, key| {
-            c.values
-                .iter()
-                .find(|(k, _)| *k == key)
-                .and_then(|(_, v)| v.parse::<u64>().ok())
-                .unwrap_or(0)
-        };
-        let frames = count(c, "frames") + 1;
-        c.set("frames", frames.to_string());
+        c.set("frames", frames);
         match (e, refused) {
             (Some(e), _) => {
                 c.set(
@@ -578,8 +583,8 @@ impl Telemetry for Bridge {
                 self.standing(t, LOCALIZER, DiagnosticStatus::OK, "edge found".into());
             }
             (None, r) => {
-                let refused_frames = count(c, "refused_frames") + 1;
-                c.set("refused_frames", refused_frames.to_string());
+                self.counts.refused += 1;
+                c.set("refused_frames", self.counts.refused.to_string());
                 let why = r.unwrap_or("no estimate");
                 self.standing(
                     t,
@@ -597,19 +602,20 @@ impl Telemetry for Bridge {
         c.set("last_gauge_x_mm", format!("{:.1}", at.0 * 1e3));
         c.set("last_gauge_y_mm", format!("{:.1}", at.1 * 1e3));
         c.set("last_thickness_mm", format!("{:.3}", thickness * 1e3));
-        c.message = format!("gauge {id}: {:.2} mm", thickness * 1e3);
-        self.standing(
-            t,
-            PROBE,
-            DiagnosticStatus::OK,
-            self.components[PROBE].message.clone(),
-        );
+        self.counts.gauges += 1;
+        c.set("gauges_taken", self.counts.gauges.to_string());
+        let message = format!("gauge {id}: {:.2} mm", thickness * 1e3);
+        self.standing(t, PROBE, DiagnosticStatus::OK, message);
     }
 
     fn scan(&mut self, t: Real, line: usize, at: (Real, Real), s: &ScanSample) {
         let c = &mut self.components[PROBE];
         c.set("line", line.to_string());
         c.set("back_wall_percent", format!("{:.1}", s.back_wall * 100.0));
+        if s.indication.is_some() {
+            self.counts.indications += 1;
+        }
+        c.set("indication_samples", self.counts.indications.to_string());
         let message = match s.indication {
             Some(i) => format!(
                 "indication on line {line} at ({:.0}, {:.0}) mm: depth {:.1} mm, {:.0} %",
