@@ -84,6 +84,57 @@ fn sample<M: Serialize + Typed>(dir: &std::path::Path, m: &M) {
     .unwrap();
 }
 
+/// The topics the test's node listens to.
+struct Ears {
+    tf: Subscription<TFMessage>,
+    tf_static: Subscription<TFMessage>,
+    image: Subscription<Image>,
+    info: Subscription<CameraInfo>,
+    odom: Subscription<Odometry>,
+    diagnostics: Subscription<DiagnosticArray>,
+    state: Subscription<StringMsg>,
+    rosout: Subscription<Log>,
+}
+
+/// What it has heard so far.
+#[derive(Default)]
+struct Heard {
+    tfs: Vec<TFMessage>,
+    statics: Vec<TFMessage>,
+    images: Vec<Image>,
+    infos: Vec<CameraInfo>,
+    odoms: Vec<Odometry>,
+    diags: Vec<DiagnosticArray>,
+    states: Vec<StringMsg>,
+    logs: Vec<Log>,
+}
+
+impl Ears {
+    fn new(node: &mut Node) -> Ears {
+        Ears {
+            tf: subscribe(node, "/tf", false),
+            tf_static: subscribe(node, "/tf_static", true),
+            image: subscribe(node, "/camera/depth/image_rect_raw", false),
+            info: subscribe(node, "/camera/depth/camera_info", false),
+            odom: subscribe(node, "/odom", false),
+            diagnostics: subscribe(node, "/diagnostics", false),
+            state: subscribe(node, "/planner/mission_state", true),
+            rosout: subscribe(node, "/rosout", true),
+        }
+    }
+
+    fn hear(&self, h: &mut Heard) {
+        drain(&self.tf, &mut h.tfs);
+        drain(&self.tf_static, &mut h.statics);
+        drain(&self.image, &mut h.images);
+        drain(&self.info, &mut h.infos);
+        drain(&self.odom, &mut h.odoms);
+        drain(&self.diagnostics, &mut h.diags);
+        drain(&self.state, &mut h.states);
+        drain(&self.rosout, &mut h.logs);
+    }
+}
+
 #[test]
 fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
     // A domain of its own, so that other DDS traffic on the machine is not heard.
@@ -116,14 +167,7 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
             NodeOptions::new(),
         )
         .unwrap();
-    let tf = subscribe::<TFMessage>(&mut node, "/tf", false);
-    let tf_static = subscribe::<TFMessage>(&mut node, "/tf_static", true);
-    let image = subscribe::<Image>(&mut node, "/camera/depth/image_rect_raw", false);
-    let info = subscribe::<CameraInfo>(&mut node, "/camera/depth/camera_info", false);
-    let odom = subscribe::<Odometry>(&mut node, "/odom", false);
-    let diag = subscribe::<DiagnosticArray>(&mut node, "/diagnostics", false);
-    let state = subscribe::<StringMsg>(&mut node, "/planner/mission_state", true);
-    let rosout = subscribe::<Log>(&mut node, "/rosout", true);
+    let ears = Ears::new(&mut node);
     let command: Publisher<StringMsg> = {
         let q = qos(false);
         let t = node
@@ -141,47 +185,12 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
             .expect("the command goes out")
     };
 
-    let (mut tfs, mut statics, mut images, mut infos, mut odoms, mut diags, mut states, mut logs) = (
-        vec![],
-        vec![],
-        vec![],
-        vec![],
-        vec![],
-        vec![],
-        vec![],
-        vec![],
-    );
-    let hear = |tfs: &mut Vec<_>,
-                statics: &mut Vec<_>,
-                images: &mut Vec<_>,
-                infos: &mut Vec<_>,
-                odoms: &mut Vec<_>,
-                diags: &mut Vec<_>,
-                states: &mut Vec<_>,
-                logs: &mut Vec<_>| {
-        drain(&tf, tfs);
-        drain(&tf_static, statics);
-        drain(&image, images);
-        drain(&info, infos);
-        drain(&odom, odoms);
-        drain(&diag, diags);
-        drain(&state, states);
-        drain(&rosout, logs);
-    };
+    let mut h = Heard::default();
     macro_rules! listen_until {
         ($what:literal, $secs:expr, $cond:expr, $each:block) => {{
             let deadline = Instant::now() + Duration::from_secs($secs);
             loop {
-                hear(
-                    &mut tfs,
-                    &mut statics,
-                    &mut images,
-                    &mut infos,
-                    &mut odoms,
-                    &mut diags,
-                    &mut states,
-                    &mut logs,
-                );
+                ears.hear(&mut h);
                 if $cond {
                     break;
                 }
@@ -202,28 +211,28 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
     listen_until!(
         "waiting mission state",
         30,
-        states.iter().any(|s| state_of(s)["state"] == "waiting"),
+        h.states.iter().any(|s| state_of(s)["state"] == "waiting"),
         {}
     );
     let waiting = state_of(
-        states
+        h.states
             .iter()
             .find(|s| state_of(s)["state"] == "waiting")
             .unwrap(),
     );
     assert_eq!(waiting["mission"], m.name.as_str());
     assert_eq!(waiting["legs_done"], 0);
-    listen_until!("the static camera transform", 10, !statics.is_empty(), {});
+    listen_until!("the static camera transform", 10, !h.statics.is_empty(), {});
     std::thread::sleep(Duration::from_millis(500));
-    drain(&odom, &mut odoms);
-    assert!(odoms.is_empty(), "no odometry while waiting for start");
+    ears.hear(&mut h);
+    assert!(h.odoms.is_empty(), "no odometry while waiting for start");
 
     // 2. Start: the mission runs and every stream flows.
     let mut last_start = Instant::now() - Duration::from_secs(1);
     listen_until!(
         "a running mission after `start`",
         20,
-        states.iter().any(|s| state_of(s)["state"] == "running"),
+        h.states.iter().any(|s| state_of(s)["state"] == "running"),
         {
             if last_start.elapsed() > Duration::from_millis(500) {
                 send("start");
@@ -234,12 +243,12 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
     listen_until!(
         "every stream",
         30,
-        odoms.len() >= 30
-            && !images.is_empty()
-            && !infos.is_empty()
-            && tfs.len() >= 30
-            && diags.len() >= 2
-            && diags.iter().any(|d| d
+        h.odoms.len() >= 30
+            && !h.images.is_empty()
+            && !h.infos.is_empty()
+            && h.tfs.len() >= 30
+            && h.diags.len() >= 2
+            && h.diags.iter().any(|d| d
                 .status
                 .iter()
                 .any(|s| s.name == "planner: localizer" && s.message == "edge found")),
@@ -257,37 +266,19 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
             "the run did not end after `stop`"
         );
         send("stop");
-        hear(
-            &mut tfs,
-            &mut statics,
-            &mut images,
-            &mut infos,
-            &mut odoms,
-            &mut diags,
-            &mut states,
-            &mut logs,
-        );
+        ears.hear(&mut h);
         std::thread::sleep(Duration::from_millis(200));
     };
     assert_eq!(status.code(), Some(4), "a stopped run exits 4");
     let s = summary(&out);
     assert_eq!(s["stop"]["kind"], "stop-command", "{}", s["stop"]);
-    hear(
-        &mut tfs,
-        &mut statics,
-        &mut images,
-        &mut infos,
-        &mut odoms,
-        &mut diags,
-        &mut states,
-        &mut logs,
-    );
-    let last = state_of(states.last().unwrap());
+    ears.hear(&mut h);
+    let last = state_of(h.states.last().unwrap());
     assert_eq!(last["state"], "stopped", "{last}");
     assert_eq!(last["stop_kind"], "stop-command");
 
     // The static transform: the camera where the mission mounts it, in the optical convention.
-    let cam = &statics[0].transforms[0];
+    let cam = &h.statics[0].transforms[0];
     assert_eq!(
         (cam.header.frame_id.as_str(), cam.child_frame_id.as_str()),
         ("base_link", "camera_depth_optical_frame")
@@ -299,7 +290,7 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
     assert!(((q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w) - 1.0).abs() < 1e-9);
 
     // /tf: the REP 105 chain and the true pose, every tick.
-    let pairs: Vec<(String, String)> = tfs[5]
+    let pairs: Vec<(String, String)> = h.tfs[5]
         .transforms
         .iter()
         .map(|t| (t.header.frame_id.clone(), t.child_frame_id.clone()))
@@ -316,7 +307,7 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
     }
 
     // Images and their calibration: the mission's camera, the same stamps.
-    let img = &images[0];
+    let img = &h.images[0];
     assert_eq!((img.width, img.height), (k.width, k.height));
     assert_eq!(img.encoding, "16UC1");
     assert_eq!(img.step, 2 * k.width);
@@ -341,7 +332,8 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
         (0.2..1.5).contains(&mid),
         "median depth {mid} m for a camera 300 mm up, looking 30° down"
     );
-    let ci = infos
+    let ci = h
+        .infos
         .iter()
         .find(|c| c.header.stamp == img.header.stamp)
         .expect("camera info with the image's stamp");
@@ -356,7 +348,7 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
     assert!((now_s - img.header.stamp.sec as i64).abs() < 120);
 
     // Odometry: odom → base_link, on the plate, moving forward at mission speed.
-    for o in &odoms {
+    for o in &h.odoms {
         assert_eq!(
             (o.header.frame_id.as_str(), o.child_frame_id.as_str()),
             ("odom", "base_link")
@@ -367,12 +359,14 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
             "on the plate: {p:?}"
         );
     }
-    let stamps: Vec<(i32, u32)> = odoms
+    let stamps: Vec<(i32, u32)> = h
+        .odoms
         .iter()
         .map(|o| (o.header.stamp.sec, o.header.stamp.nanosec))
         .collect();
     assert!(stamps.windows(2).all(|w| w[0] < w[1]), "stamps increase");
-    let fastest = odoms
+    let fastest = h
+        .odoms
         .iter()
         .map(|o| o.twist.twist.linear.x)
         .fold(0.0, f64::max);
@@ -382,7 +376,8 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
     );
 
     // Diagnostics: the localizer, the drive, the probe and the mission, named by plugin.
-    let names: BTreeMap<&str, &str> = diags
+    let names: BTreeMap<&str, &str> = h
+        .diags
         .last()
         .unwrap()
         .status
@@ -400,14 +395,16 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
     );
     assert_eq!(names["planner: localizer"], m.localization.plugin.plugin);
     assert_eq!(names["planner: drive"], m.drive.plugin);
-    let running = diags
+    let running = h
+        .diags
         .iter()
         .flat_map(|d| &d.status)
         .find(|s| s.name == "planner: drive" && s.message == "ready")
         .expect("the drive reported ready");
     assert_eq!(running.level, 0);
     assert!(running.values.iter().any(|v| v.key == "encoder_left"));
-    let stopped = diags
+    let stopped = h
+        .diags
         .iter()
         .rev()
         .flat_map(|d| &d.status)
@@ -425,7 +422,8 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
 
     // /rosout: the run's log, the stop as an error.
     assert!(
-        logs.iter()
+        h.logs
+            .iter()
             .any(|l| l.level == 40 && l.msg.contains("stop-command")),
         "the stop on /rosout"
     );
@@ -433,17 +431,17 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
     if let Some(dir) = std::env::var_os("PLANNER_ROS2_SAMPLES") {
         let dir = std::path::PathBuf::from(dir);
         std::fs::create_dir_all(&dir).unwrap();
-        sample(&dir, &tfs[5]);
-        sample(&dir, &statics[0]);
+        sample(&dir, &h.tfs[5]);
+        sample(&dir, &h.statics[0]);
         // A cropped copy of the image keeps the sample small; the layout is the same.
         let mut small = img.clone();
         small.height = 2;
         small.data.truncate((small.step * 2) as usize);
         sample(&dir, &small);
         sample(&dir, ci);
-        sample(&dir, odoms.last().unwrap());
-        sample(&dir, diags.last().unwrap());
-        sample(&dir, states.last().unwrap());
-        sample(&dir, logs.last().unwrap());
+        sample(&dir, h.odoms.last().unwrap());
+        sample(&dir, h.diags.last().unwrap());
+        sample(&dir, h.states.last().unwrap());
+        sample(&dir, h.logs.last().unwrap());
     }
 }

@@ -302,8 +302,20 @@ struct Runner<'a> {
 type Halt = Stop;
 
 impl Runner<'_> {
+    /// A stop for cause: the drive quick-stops.
     fn halt(&mut self, kind: &'static str, message: String, leg: Option<usize>) -> Halt {
         let _ = self.b.drive.estop();
+        self.stopped(kind, message, leg)
+    }
+
+    /// A stop asked for from outside: the drive brakes on its ramps rather than quick-stopping.
+    fn controlled_stop(&mut self, leg: Option<usize>) -> Halt {
+        let _ = self.b.drive.stop();
+        self.stopped("stop-command", "stop command received".into(), leg)
+    }
+
+    /// Logs a stop and says why the run ended.
+    fn stopped(&mut self, kind: &'static str, message: String, leg: Option<usize>) -> Halt {
         let _ = self.rec.log(
             self.t,
             &format!(
@@ -313,25 +325,6 @@ impl Runner<'_> {
         );
         Stop {
             kind,
-            message,
-            leg,
-            time_s: self.t,
-        }
-    }
-
-    /// A stop asked for from outside: the drive brakes on its ramps rather than quick-stopping.
-    fn controlled_stop(&mut self, leg: Option<usize>) -> Halt {
-        let _ = self.b.drive.stop();
-        let message = "stop command received".to_string();
-        let _ = self.rec.log(
-            self.t,
-            &format!(
-                "STOP (stop-command) on leg {}: {message}",
-                leg.map_or("-".into(), |l| l.to_string())
-            ),
-        );
-        Stop {
-            kind: "stop-command",
             message,
             leg,
             time_s: self.t,
