@@ -4,16 +4,65 @@
 //! tick with what was recorded (identical when nothing changed).
 
 use crate::exec::backends::Backends;
+use crate::exec::recording::{command_json, estimate_json, nanos};
+use crate::exec::telemetry::{Telemetry, Tick};
 use foxglove::messages::{CameraCalibration, RawImage};
 use planner_sdk::math::Real;
 use planner_sdk::{
-    Drive, EncoderCounts, FrameSource, GaugeReading, Indication, Intrinsics, PluginError, Probe,
-    ScanSample, WheelSpeeds,
+    Drive, EdgeEstimate, EncoderCounts, FrameSource, GaugeReading, Indication, Intrinsics,
+    PluginError, Probe, ScanSample, WheelSpeeds,
 };
 use prost::Message as _;
 use serde_json::Value;
+use std::cell::RefCell;
 use std::collections::VecDeque;
+use std::rc::Rc;
 use thiserror::Error;
+
+/// The estimates and commands of a run, in the recording's form (log time, JSON).
+#[derive(Debug, Default)]
+pub struct Collected {
+    /// `/edge/estimate` messages.
+    pub estimates: Vec<(u64, Value)>,
+    /// `/cmd/wheels` messages.
+    pub commands: Vec<(u64, Value)>,
+}
+
+/// An observer keeping what a replayed run would record on `/edge/estimate` and
+/// `/cmd/wheels`, so that the comparison needs no second read of its own recording.
+#[derive(Debug, Default, Clone)]
+pub struct Collector(Rc<RefCell<Collected>>);
+
+impl Collector {
+    /// What was collected.
+    pub fn take(&self) -> Collected {
+        std::mem::take(&mut self.0.borrow_mut())
+    }
+}
+
+impl Telemetry for Collector {
+    fn name(&self) -> String {
+        "the replay's comparison".into()
+    }
+
+    fn tick(&mut self, k: &Tick<'_>) {
+        self.0
+            .borrow_mut()
+            .commands
+            .push((nanos(k.t), command_json(k.cmd)));
+    }
+
+    fn estimate(&mut self, t: Real, leg: usize, e: Option<&EdgeEstimate>, refused: Option<&str>) {
+        self.0
+            .borrow_mut()
+            .estimates
+            .push((nanos(t), estimate_json(leg, e, refused)));
+    }
+
+    fn close(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
 
 /// Why a recording cannot be replayed.
 #[derive(Debug, Error)]
@@ -305,4 +354,22 @@ pub fn compare(
         }
     }
     (n, diffs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// serde_json's fast float parser can land one ulp off; replay compares what it computes in
+    /// memory with what it reads back from the file, so the two must agree to the bit.
+    #[test]
+    fn recorded_numbers_read_back_to_the_same_bits() {
+        let mut x = 0.1234567890123f64;
+        for _ in 0..10_000 {
+            x = (x * 7.3 + 0.37).fract() * 400.0;
+            let v = command_json((x / 1e3, -x / 7e3));
+            let back: Value = serde_json::from_str(&v.to_string()).unwrap();
+            assert_eq!(back, v, "{x:e}");
+        }
+    }
 }

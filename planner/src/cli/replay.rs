@@ -94,6 +94,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
         )
         .with_context(|| format!("cannot create {}", mcap_path.display()))?,
     ));
+    let collector = replay::Collector::default();
+    rec.observe(Box::new(collector.clone()));
     let result = exec::run(
         &plan,
         &mut b,
@@ -104,7 +106,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     );
     rec.close_observers()
         .map_err(|(name, e)| anyhow::anyhow!("cannot finish {name}: {e}"))?;
-    let new = replay::read(&std::fs::read(&mcap_path)?)?;
+    let new = collector.take();
     let (n_est, d_est) = replay::compare(&old_estimates, &new.estimates, ESTIMATE_FIELDS);
     let (n_cmd, d_cmd) = replay::compare(&old_commands, &new.commands, COMMAND_FIELDS);
     let ticks_differing = |d: &[Difference]| {

@@ -32,7 +32,8 @@ fn stamp(t: Real) -> Timestamp {
     Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
 }
 
-fn nanos(t: Real) -> u64 {
+/// Log time of run time `t`, ns.
+pub(crate) fn nanos(t: Real) -> u64 {
     (t.max(0.0) * 1e9).round() as u64
 }
 
@@ -82,6 +83,27 @@ fn transform(
         }),
         rotation: Some(q),
     }
+}
+
+/// `/edge/estimate`: the localizer's answer for a frame, as recorded and as replay compares it.
+pub(crate) fn estimate_json(
+    leg: usize,
+    e: Option<&planner_sdk::EdgeEstimate>,
+    refused: Option<&str>,
+) -> serde_json::Value {
+    serde_json::json!({
+        "leg": leg,
+        "parallel_distance_mm": e.map(|e| e.parallel_distance * 1e3),
+        "skew_deg": e.map(|e| e.skew.to_degrees()),
+        "perpendicular_distance_mm": e.and_then(|e| e.perpendicular_distance).map(|d| d * 1e3),
+        "edge_points": e.map(|e| e.quality.edge_points),
+        "refused": refused,
+    })
+}
+
+/// `/cmd/wheels`: the wheel commands of a tick, m/s, recorded in mm/s.
+pub(crate) fn command_json(cmd: (Real, Real)) -> serde_json::Value {
+    serde_json::json!({"left_mm_s": cmd.0 * 1e3, "right_mm_s": cmd.1 * 1e3})
 }
 
 /// A JSON channel with its schema.
@@ -385,11 +407,7 @@ impl Telemetry for Recording {
                 "edge_mm": k.state.0 * 1e3, "skew_deg": k.state.1.to_degrees(), "ahead_mm": k.state.2 * 1e3,
             }),
         );
-        self.json(
-            "/cmd/wheels",
-            k.t,
-            serde_json::json!({"left_mm_s": k.cmd.0 * 1e3, "right_mm_s": k.cmd.1 * 1e3}),
-        );
+        self.json("/cmd/wheels", k.t, command_json(k.cmd));
         self.json("/drive/status", k.t, serde_json::json!({"status": k.drive}));
     }
 
@@ -480,18 +498,7 @@ impl Telemetry for Recording {
         e: Option<&planner_sdk::EdgeEstimate>,
         refused: Option<&str>,
     ) {
-        self.json(
-            "/edge/estimate",
-            t,
-            serde_json::json!({
-                "leg": leg,
-                "parallel_distance_mm": e.map(|e| e.parallel_distance * 1e3),
-                "skew_deg": e.map(|e| e.skew.to_degrees()),
-                "perpendicular_distance_mm": e.and_then(|e| e.perpendicular_distance).map(|d| d * 1e3),
-                "edge_points": e.map(|e| e.quality.edge_points),
-                "refused": refused,
-            }),
-        );
+        self.json("/edge/estimate", t, estimate_json(leg, e, refused));
     }
 
     /// A spot thickness reading.
