@@ -12,7 +12,7 @@ mod common;
 
 use common::{root, scratch, summary};
 use planner::ros2::msg::{
-    CameraInfo, DiagnosticArray, Image, Log, Odometry, StringMsg, TFMessage, Typed,
+    CameraInfo, DiagnosticArray, Image, Log, Odometry, PointCloud2, StringMsg, TFMessage, Typed,
 };
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{
@@ -90,6 +90,7 @@ struct Ears {
     tf_static: Subscription<TFMessage>,
     image: Subscription<Image>,
     info: Subscription<CameraInfo>,
+    points: Subscription<PointCloud2>,
     odom: Subscription<Odometry>,
     diagnostics: Subscription<DiagnosticArray>,
     state: Subscription<StringMsg>,
@@ -103,6 +104,7 @@ struct Heard {
     statics: Vec<TFMessage>,
     images: Vec<Image>,
     infos: Vec<CameraInfo>,
+    clouds: Vec<PointCloud2>,
     odoms: Vec<Odometry>,
     diags: Vec<DiagnosticArray>,
     states: Vec<StringMsg>,
@@ -116,6 +118,7 @@ impl Ears {
             tf_static: subscribe(node, "/tf_static", true),
             image: subscribe(node, "/camera/depth/image_rect_raw", false),
             info: subscribe(node, "/camera/depth/camera_info", false),
+            points: subscribe(node, "/edge/points", false),
             odom: subscribe(node, "/odom", false),
             diagnostics: subscribe(node, "/diagnostics", false),
             state: subscribe(node, "/planner/mission_state", true),
@@ -128,6 +131,7 @@ impl Ears {
         drain(&self.tf_static, &mut h.statics);
         drain(&self.image, &mut h.images);
         drain(&self.info, &mut h.infos);
+        drain(&self.points, &mut h.clouds);
         drain(&self.odom, &mut h.odoms);
         drain(&self.diagnostics, &mut h.diags);
         drain(&self.state, &mut h.states);
@@ -246,6 +250,7 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
         h.odoms.len() >= 30
             && !h.images.is_empty()
             && !h.infos.is_empty()
+            && h.clouds.iter().any(|c| c.width > 10)
             && h.tfs.len() >= 30
             && h.diags.len() >= 2
             && h.diags.iter().any(|d| d
@@ -347,6 +352,36 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
         .as_secs() as i64;
     assert!((now_s - img.header.stamp.sec as i64).abs() < 120);
 
+    // The edge points: in base_link, on the plate's top, along the followed (south, right-hand)
+    // edge 200 mm away, ahead of the crawler where the camera looks.
+    let cloud = h.clouds.iter().find(|c| c.width > 10).unwrap();
+    assert_eq!(cloud.header.frame_id, "base_link");
+    let names: Vec<(&str, u32, u8)> = cloud
+        .fields
+        .iter()
+        .map(|f| (f.name.as_str(), f.offset, f.datatype))
+        .collect();
+    assert_eq!(names, [("x", 0, 7), ("y", 4, 7), ("z", 8, 7)]);
+    assert_eq!(cloud.data.len(), (cloud.point_step * cloud.width) as usize);
+    let xyz: Vec<[f32; 3]> = cloud
+        .data
+        .chunks(12)
+        .map(|p| {
+            let f = |i: usize| f32::from_le_bytes(p[i..i + 4].try_into().unwrap());
+            [f(0), f(4), f(8)]
+        })
+        .collect();
+    let median = |i: usize| {
+        let mut v: Vec<f32> = xyz.iter().map(|p| p[i]).collect();
+        v.sort_by(f32::total_cmp);
+        v[v.len() / 2]
+    };
+    let (mx, my, mz) = (median(0), median(1), median(2));
+    assert!(
+        mx > 0.0 && (-0.25..-0.15).contains(&my) && mz.abs() < 0.02,
+        "edge points at ({mx}, {my}, {mz}) m"
+    );
+
     // Odometry: odom → base_link, on the plate, moving forward at mission speed.
     for o in &h.odoms {
         assert_eq!(
@@ -439,6 +474,7 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
         small.data.truncate((small.step * 2) as usize);
         sample(&dir, &small);
         sample(&dir, ci);
+        sample(&dir, cloud);
         sample(&dir, h.odoms.last().unwrap());
         sample(&dir, h.diags.last().unwrap());
         sample(&dir, h.states.last().unwrap());

@@ -2,7 +2,7 @@
 //! (RustDDS through `ros2-client`), with no ROS install, as a node `/planner` any ROS 2 tool
 //! sees: `/tf` and `/tf_static` (REP 105: `plate` → `odom` → `base_link` →
 //! `camera_depth_optical_frame`, `base_link_truth` in simulation), the depth image and its
-//! camera info, `/odom` (`nav_msgs/Odometry`), `/diagnostics` (the localizer, the drive, the
+//! camera info, the localizer's edge points (`sensor_msgs/PointCloud2`), `/odom` (`nav_msgs/Odometry`), `/diagnostics` (the localizer, the drive, the
 //! probe and the mission), `/planner/mission_state` (latched) and `/rosout`; it takes `start`,
 //! `stop` and `estop` on `/planner/command`.
 //!
@@ -17,10 +17,10 @@ use crate::exec::telemetry::{Level, MissionState, Phase, Telemetry, Tick};
 use crate::plan::{Plan, PlannedLeg};
 use msg::{
     CameraInfo, DiagnosticArray, DiagnosticStatus, Header, Image, KeyValue, Log, Odometry,
-    PoseWithCovariance, Quaternion, RegionOfInterest, StringMsg, TFMessage, Time, Transform,
-    TransformStamped, Twist, TwistWithCovariance, Typed, Vector3,
+    PointCloud2, PointField, PoseWithCovariance, Quaternion, RegionOfInterest, StringMsg,
+    TFMessage, Time, Transform, TransformStamped, Twist, TwistWithCovariance, Typed, Vector3,
 };
-use planner_sdk::math::Real;
+use planner_sdk::math::{Point3, Real};
 use planner_sdk::{CameraMount, EdgeEstimate, EncoderCounts, Intrinsics, Pose2, ScanSample};
 use ros2_client::{
     Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher,
@@ -216,6 +216,7 @@ pub struct Bridge {
     tf_static: Publisher<TFMessage>,
     image: Publisher<Image>,
     info: Publisher<CameraInfo>,
+    points: Publisher<PointCloud2>,
     odom: Publisher<Odometry>,
     diagnostics: Publisher<DiagnosticArray>,
     state: Publisher<StringMsg>,
@@ -264,6 +265,7 @@ impl Bridge {
         let tf_static = publisher(n, domain, "/tf_static", latched(1))?;
         let image = publisher(n, domain, "/camera/depth/image_rect_raw", stream(2))?;
         let info = publisher(n, domain, "/camera/depth/camera_info", stream(2))?;
+        let points = publisher(n, domain, "/edge/points", stream(2))?;
         let odom = publisher(n, domain, "/odom", stream(10))?;
         let diagnostics = publisher(n, domain, "/diagnostics", stream(10))?;
         let state = publisher(n, domain, STATE_TOPIC, latched(1))?;
@@ -304,6 +306,7 @@ impl Bridge {
             tf_static,
             image,
             info,
+            points,
             odom,
             diagnostics,
             state,
@@ -554,6 +557,33 @@ impl Telemetry for Bridge {
         self.send(|s| s.image.publish(image).is_ok());
         let info = camera_info(header, k);
         self.send(|s| s.info.publish(info).is_ok());
+    }
+
+    fn edge_points(&mut self, t: Real, pts: &[Point3]) {
+        let field = |name: &str, offset| PointField {
+            name: name.into(),
+            offset,
+            datatype: PointField::FLOAT32,
+            count: 1,
+        };
+        let mut data = Vec::with_capacity(pts.len() * 12);
+        for p in pts {
+            for v in [p.x, p.y, p.z] {
+                data.extend_from_slice(&(v as f32).to_le_bytes());
+            }
+        }
+        let cloud = PointCloud2 {
+            header: self.header(t, "base_link"),
+            height: 1,
+            width: pts.len() as u32,
+            fields: vec![field("x", 0), field("y", 4), field("z", 8)],
+            is_bigendian: false,
+            point_step: 12,
+            row_step: 12 * pts.len() as u32,
+            data,
+            is_dense: true,
+        };
+        self.send(|s| s.points.publish(cloud).is_ok());
     }
 
     fn encoders(&mut self, _t: Real, e: &EncoderCounts) {

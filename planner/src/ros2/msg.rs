@@ -174,6 +174,35 @@ pub struct CameraInfo {
     pub roi: RegionOfInterest,
 }
 
+/// `sensor_msgs/PointField`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct PointField {
+    pub name: String,
+    pub offset: u32,
+    /// `FLOAT32` is 7.
+    pub datatype: u8,
+    pub count: u32,
+}
+
+impl PointField {
+    pub const FLOAT32: u8 = 7;
+}
+
+/// `sensor_msgs/PointCloud2`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct PointCloud2 {
+    pub header: Header,
+    pub height: u32,
+    pub width: u32,
+    pub fields: Vec<PointField>,
+    pub is_bigendian: bool,
+    pub point_step: u32,
+    pub row_step: u32,
+    #[serde(with = "serde_bytes")]
+    pub data: Vec<u8>,
+    pub is_dense: bool,
+}
+
 /// `geometry_msgs/Pose`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct Pose {
@@ -269,6 +298,7 @@ typed! {
     TFMessage => "tf2_msgs" / "TFMessage",
     Image => "sensor_msgs" / "Image",
     CameraInfo => "sensor_msgs" / "CameraInfo",
+    PointCloud2 => "sensor_msgs" / "PointCloud2",
     Odometry => "nav_msgs" / "Odometry",
     DiagnosticArray => "diagnostic_msgs" / "DiagnosticArray",
     Clock => "rosgraph_msgs" / "Clock",
