@@ -231,6 +231,18 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
     ears.hear(&mut h);
     assert!(h.odoms.is_empty(), "no odometry while waiting for start");
 
+    // A command it does not know is answered on /rosout, and changes nothing.
+    send("go");
+    listen_until!(
+        "an answer to an unknown command",
+        10,
+        h.logs
+            .iter()
+            .any(|l| l.level == Log::WARN && l.msg.contains("unknown command \"go\"")),
+        {}
+    );
+    assert_eq!(state_of(h.states.last().unwrap())["state"], "waiting");
+
     // 2. Start: the mission runs and every stream flows.
     let mut last_start = Instant::now() - Duration::from_secs(1);
     listen_until!(

@@ -211,7 +211,6 @@ struct Counts {
 pub struct Bridge {
     domain: u16,
     epoch_ns: i64,
-    // Dropped last: the publishers need the node and the participant.
     tf: Publisher<TFMessage>,
     tf_static: Publisher<TFMessage>,
     image: Publisher<Image>,
@@ -225,9 +224,9 @@ pub struct Bridge {
     components: [Component; 4],
     last_diagnostics: Option<Real>,
     last_pose: Option<(Real, Pose2)>,
-    statics: TFMessage,
     counts: Counts,
     dropped: u64,
+    // Declared last, so dropped after the publishers that need them.
     _node: Node,
     _context: Context,
 }
@@ -243,8 +242,8 @@ pub struct Plugins<'a> {
 }
 
 impl Bridge {
-    /// Joins the ROS 2 graph as `/planner`, publishes the static transform and the mission as
-    /// waiting, and listens for commands, which turn `switches` (start, stop, e-stop).
+    /// Joins the ROS 2 graph as `/planner`, publishes the static camera transform, and listens
+    /// for commands, which turn `switches` (start, stop, e-stop).
     pub fn start(
         plan: &Plan,
         plugins: &Plugins<'_>,
@@ -275,12 +274,13 @@ impl Bridge {
             n.create_subscription(&t, Some(stream(10)))
                 .map_err(|e| failed(domain, COMMAND_TOPIC, &e))?
         };
+        let answer = publisher(n, domain, "/rosout", latched(100))?;
         let quit = Arc::new(AtomicBool::new(false));
         let listener = {
             let (quit, switches) = (quit.clone(), switches.clone());
             std::thread::Builder::new()
                 .name("ros2-commands".into())
-                .spawn(move || listen(sub, &switches, &quit))
+                .spawn(move || listen(sub, answer, &switches, &quit))
                 .map_err(|e| failed(domain, "the command listener", &e))?
         };
         let mount = &plan.mission.crawler.camera.mount;
@@ -320,13 +320,11 @@ impl Bridge {
             ],
             last_diagnostics: None,
             last_pose: None,
-            statics,
             counts: Counts::default(),
             dropped: 0,
             _node: node,
             _context: context,
         };
-        let statics = b.statics.clone();
         b.send(|s| s.tf_static.publish(statics).is_ok());
         Ok(b)
     }
@@ -377,20 +375,39 @@ impl Bridge {
     }
 }
 
-/// Waits for commands until told to quit; unknown ones are ignored (and say so on `/rosout`
-/// through the run's log when it acts on them).
-fn listen(sub: Subscription<StringMsg>, switches: &RunOptions, quit: &AtomicBool) {
+/// Waits for commands until told to quit. What it cannot act on is answered on `/rosout` (from
+/// this thread, with its own writer, stamped with the wall clock like the run's own lines).
+fn listen(
+    sub: Subscription<StringMsg>,
+    answer: Publisher<Log>,
+    switches: &RunOptions,
+    quit: &AtomicBool,
+) {
+    let say = |level: u8, msg: String| {
+        let _ = answer.publish(Log {
+            stamp: Time::from_nanos(now_ns()),
+            level,
+            name: "planner".into(),
+            msg,
+            ..Log::default()
+        });
+    };
     while !quit.load(Ordering::Relaxed) {
         while let Ok(Some((m, _))) = sub.take() {
             match m.data.trim().to_ascii_lowercase().as_str() {
-                "start" => {
-                    if let Some(s) = &switches.start {
-                        s.store(true, Ordering::Relaxed);
-                    }
-                }
+                "start" => match &switches.start {
+                    Some(s) => s.store(true, Ordering::Relaxed),
+                    None => say(
+                        Log::WARN,
+                        "start: this run was not told to wait for one (--wait-start); it is already going".into(),
+                    ),
+                },
                 "stop" => switches.stop.store(true, Ordering::Relaxed),
                 "estop" | "e-stop" => switches.estop.store(true, Ordering::Relaxed),
-                _ => {}
+                other => say(
+                    Log::WARN,
+                    format!("{COMMAND_TOPIC}: unknown command {other:?} (start, stop or estop)"),
+                ),
             }
         }
         std::thread::sleep(Duration::from_millis(20));
@@ -710,9 +727,9 @@ impl Telemetry for Bridge {
         let log = Log {
             stamp: self.stamp(t),
             level: match level {
-                Level::Info => 20,
-                Level::Warning => 30,
-                Level::Error => 40,
+                Level::Info => Log::INFO,
+                Level::Warning => Log::WARN,
+                Level::Error => Log::ERROR,
             },
             name: "planner".into(),
             msg: text.into(),

@@ -293,6 +293,14 @@ pub struct Log {
     pub line: u32,
 }
 
+impl Log {
+    pub const DEBUG: u8 = 10;
+    pub const INFO: u8 = 20;
+    pub const WARN: u8 = 30;
+    pub const ERROR: u8 = 40;
+    pub const FATAL: u8 = 50;
+}
+
 typed! {
     StringMsg => "std_msgs" / "String",
     TFMessage => "tf2_msgs" / "TFMessage",
