@@ -44,6 +44,11 @@ pub struct Args {
     /// Plan, then wait with the drive disabled for `start` on /planner/command (with --ros2).
     #[arg(long, requires = "ros2")]
     wait_start: bool,
+    /// Keep the wall clock's pace (10 Hz ticks in real time) even when every back end looks
+    /// simulated: for plugin libraries that drive hardware. Built-in hardware (a CAN drive, a
+    /// live camera) always does.
+    #[arg(long)]
+    real_time: bool,
 }
 
 /// UTC date and time from the system clock, as `YYYYMMDD-HHMMSS` and ISO 8601.
@@ -172,14 +177,15 @@ pub fn run(a: Args) -> Result<ExitCode> {
             ));
         }
     };
-    // Watched live, a simulated run goes at the pace of the real one.
+    // Hardware keeps the wall clock's pace; watched live, a simulated run goes at that pace too.
     let mut sim_clock = SimClock::default();
     let mut wall_clock = planner::exec::clock::WallClock::default();
-    let clock: &mut dyn planner::exec::clock::Clock = if a.live.is_some() || a.ros2 {
-        &mut wall_clock
-    } else {
-        &mut sim_clock
-    };
+    let clock: &mut dyn planner::exec::clock::Clock =
+        if a.live.is_some() || a.ros2 || a.real_time || b.real_time {
+            &mut wall_clock
+        } else {
+            &mut sim_clock
+        };
     let result = exec::run(&plan, &mut b, &mut rec, clock, &opts, &mut progress);
     bar.finish_and_clear();
     rec.close_observers()

@@ -61,6 +61,22 @@ pub struct Backends {
     pub probe: Box<dyn Probe>,
     /// Ground truth, in simulation only.
     pub truth: Option<TruthProbe>,
+    /// A back end is real hardware (a CAN drive, a live camera): the run keeps the wall
+    /// clock's pace, whatever else is simulated.
+    pub real_time: bool,
+}
+
+/// Whether the mission's built-in back ends include real hardware: the Scorpion 2 on a
+/// SocketCAN interface, or a live RealSense camera (not a recording).
+pub fn needs_real_time(m: &Mission) -> bool {
+    let can = m.drive.plugin == planner_scorpion2_can::NAME
+        && m.drive
+            .config
+            .get("interface")
+            .and_then(|v| v.as_str())
+            .is_some_and(|i| i != "sim");
+    let camera = matches!(&m.localization.source, SourceSpec::Realsense(c) if c.file.is_none());
+    can || camera
 }
 
 /// The simulated world a mission describes.
@@ -253,5 +269,34 @@ pub fn build(m: &Mission) -> Result<Backends, BackendError> {
         // The simulator's truth means nothing about frames from a real camera.
         truth: (!matches!(m.localization.source, SourceSpec::Realsense(_)))
             .then(|| TruthProbe::new(shared)),
+        real_time: needs_real_time(m),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::needs_real_time;
+    use std::path::Path;
+
+    fn mission(edit: impl Fn(String) -> String, name: &str) -> crate::mission::model::Mission {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions");
+        let text = edit(std::fs::read_to_string(root.join(name)).unwrap());
+        crate::mission::load_str(&text, &root.join(name)).unwrap()
+    }
+
+    /// A CAN drive or a live camera run at the wall clock's pace, never at simulated speed.
+    #[test]
+    fn hardware_back_ends_keep_real_time() {
+        assert!(!needs_real_time(&mission(|t| t, "receipt-2x1-steel.yaml")));
+        assert!(!needs_real_time(&mission(|t| t, "scorpion2-cia402.yaml")));
+        let on_can0 = mission(
+            |t| t.replace("interface: sim", "interface: can0"),
+            "scorpion2-cia402.yaml",
+        );
+        assert!(needs_real_time(&on_can0));
+        let camera =
+            |t: String| t.replace("localization:\n", "localization:\n  source: realsense\n");
+        let live = mission(camera, "receipt-2x1-steel.yaml");
+        assert!(needs_real_time(&live));
+    }
 }
