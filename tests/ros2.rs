@@ -67,6 +67,14 @@ fn drain<M: DeserializeOwned + 'static>(s: &Subscription<M>, into: &mut Vec<M>) 
     }
 }
 
+/// The wall clock, s since the Unix epoch.
+fn wall_s() -> f64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .as_secs_f64()
+}
+
 fn state_of(m: &StringMsg) -> serde_json::Value {
     serde_json::from_str(&m.data).expect("the mission state is JSON")
 }
@@ -244,6 +252,7 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
     assert_eq!(state_of(h.states.last().unwrap())["state"], "waiting");
 
     // 2. Start: the mission runs and every stream flows.
+    let start_sent = wall_s();
     let mut last_start = Instant::now() - Duration::from_secs(1);
     listen_until!(
         "a running mission after `start`",
@@ -406,6 +415,15 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
             "on the plate: {p:?}"
         );
     }
+    // Paced from the start command: the first tick is stamped after it, not back when the
+    // planner began to wait (its ticks would then run unpaced until they caught up).
+    let first = &h.odoms[0].header.stamp;
+    let first_s = first.sec as f64 + first.nanosec as f64 * 1e-9;
+    assert!(
+        first_s > start_sent - 0.2,
+        "first tick stamped {:.2} s before the start command",
+        start_sent - first_s
+    );
     let stamps: Vec<(i32, u32)> = h
         .odoms
         .iter()

@@ -369,6 +369,9 @@ impl Runner<'_> {
             }
             std::thread::sleep(std::time::Duration::from_millis(20));
         }
+        // The run goes on from now: on the wall clock, ticks are paced from the start command,
+        // not from when the planner began waiting.
+        self.t = self.clock.now();
         let _ = self.rec.log(self.t, "start command received");
         Ok(())
     }
