@@ -3,7 +3,7 @@
 //! crawler): complete runs, drive faults injected mid-leg, and `planner drive check`.
 
 mod common;
-use common::{mission_file, planner, root, run_mission, scratch, summary};
+use common::{assert_safe_stop, mission_file, planner, root, run_mission, scratch, summary};
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -61,25 +61,14 @@ fn the_frame_map_example_mission_runs_to_completion_over_the_can_driver() {
     assert_completed("scorpion2-frame-map.yaml");
 }
 
-/// Runs `mission` with a fault injected and checks it ends as a safe, recorded stop.
-fn assert_safe_stop(mission: &Path, name: &str, message: &str) -> Value {
+/// Runs `mission` with a fault injected and checks it ends mid-leg as a safe, recorded stop
+/// of the CAN driver.
+fn assert_drive_fault(mission: &Path, name: &str, message: &str) -> Value {
     let (o, out) = run(mission, name);
-    assert_eq!(
-        o.status.code(),
-        Some(4),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let s = summary(&out);
-    assert_eq!(s["completed"], false);
-    assert_eq!(s["stop"]["kind"], "drive-fault", "{}", s["stop"]);
+    let s = assert_safe_stop(&o, &out, "drive-fault", message);
     let m = s["stop"]["message"].as_str().unwrap();
-    assert!(
-        m.starts_with("scorpion2-can: ") && m.contains(message),
-        "{m}"
-    );
+    assert!(m.starts_with("scorpion2-can: "), "{m}");
     assert!(s["stop"]["leg"].is_u64(), "stopped mid-leg: {}", s["stop"]);
-    assert_eq!(s["truth"]["left_plate"], false);
     // What was recorded up to the fault is kept.
     let track = std::fs::read_to_string(out.join("track.csv")).unwrap();
     assert!(
@@ -87,8 +76,6 @@ fn assert_safe_stop(mission: &Path, name: &str, message: &str) -> Value {
         "{} track rows",
         track.lines().count()
     );
-    let log = std::fs::read_to_string(out.join("log.txt")).unwrap();
-    assert!(log.contains("STOP (drive-fault)"), "{log}");
     s
 }
 
@@ -99,7 +86,7 @@ fn an_emergency_mid_leg_stops_the_mission_safely_with_the_fault_in_the_summary()
         "emcy",
         "{fault: {after_s: 45, kind: emergency, node: 2, code: 0x7121}}",
     );
-    let s = assert_safe_stop(
+    let s = assert_drive_fault(
         &m,
         "emcy",
         "node 2 (right) emergency 0x7121 (motor blocked)",
@@ -115,7 +102,7 @@ fn a_drive_going_quiet_mid_leg_stops_the_mission_safely() {
         "quiet",
         "{fault: {after_s: 30, kind: quiet, node: 1}}",
     );
-    assert_safe_stop(&m, "quiet", "node 1 (left) went quiet");
+    assert_drive_fault(&m, "quiet", "node 1 (left) went quiet");
 }
 
 #[test]
@@ -125,7 +112,7 @@ fn bus_off_mid_leg_stops_the_frame_map_crawler_safely() {
         "busoff",
         "{fault: {after_s: 30, kind: bus-off}}",
     );
-    assert_safe_stop(&m, "busoff", "bus-off");
+    assert_drive_fault(&m, "busoff", "bus-off");
 }
 
 #[test]

@@ -5,7 +5,7 @@
 //! folder (`.ci/realsense` makes it).
 
 mod common;
-use common::{mission_file, planner, root, run_mission, scratch, summary};
+use common::{assert_safe_stop, mission_file, planner, root, run_mission, scratch};
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -96,17 +96,12 @@ fn a_run_whose_camera_stops_mid_mission_stops_safely_with_the_reason() {
     );
     let mission = mission_file("rs", "camera-gone", &text);
     let out = scratch("rs", "camera-gone");
-    let o = run_mission(&mission, &out);
-    assert_eq!(
-        o.status.code(),
-        Some(4),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
+    let s = assert_safe_stop(
+        &run_mission(&mission, &out),
+        &out,
+        "plugin-fault",
+        "fixture.bag ended after frame 20",
     );
-    let s = summary(&out);
-    assert_eq!(s["stop"]["kind"], "plugin-fault", "{}", s["stop"]);
-    let m = s["stop"]["message"].as_str().unwrap();
-    assert!(m.contains("fixture.bag ended after frame 20"), "{m}");
     // The simulator's truth is not reported against a real camera's frames.
     assert!(s["truth"].is_null(), "{}", s["truth"]);
     let track = std::fs::read_to_string(out.join("track.csv")).unwrap();

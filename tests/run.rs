@@ -3,7 +3,8 @@
 //! stop with everything recorded so far kept.
 
 mod common;
-use common::{mission_file, root, run_mission as run, scratch, summary};
+use common::{assert_safe_stop, mission_file, root, run_mission as run, scratch, summary};
+use planner::exec::clock::SimClock;
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -107,24 +108,14 @@ fn the_example_mission_runs_end_to_end_and_reports() {
 fn frames_going_blank_mid_leg_stop_the_crawler_and_keep_the_data() {
     let m = variant("blank", "  seed: 1\n  blank_frames_after_s: 60\n");
     let out = out_dir("blank");
-    let o = run(&m, &out);
-    assert_eq!(
-        o.status.code(),
-        Some(4),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let s = summary(&out);
-    assert_eq!(s["stop"]["kind"], "localization-lost", "{}", s["stop"]);
-    assert!(
-        s["stop"]["message"]
-            .as_str()
-            .unwrap()
-            .contains("consecutive frames refused")
+    let s = assert_safe_stop(
+        &run(&m, &out),
+        &out,
+        "localization-lost",
+        "consecutive frames refused",
     );
     let t = s["stop"]["time_s"].as_f64().unwrap();
     assert!((60.0..64.0).contains(&t), "stopped at {t} s");
-    assert_eq!(s["truth"]["left_plate"], false);
     // What was recorded before the stop is all there.
     let track = csv_rows(&out.join("track.csv"));
     // 60 s at 10 Hz, less the ticks spent standing at gauges (not tracked).
@@ -141,16 +132,7 @@ fn frames_going_blank_mid_leg_stop_the_crawler_and_keep_the_data() {
 fn a_drive_that_stops_answering_is_a_safe_stop() {
     let m = variant("silent", "  seed: 1\n  drive_silent_after_s: 45\n");
     let out = out_dir("silent");
-    let o = run(&m, &out);
-    assert_eq!(o.status.code(), Some(4));
-    let s = summary(&out);
-    assert_eq!(s["stop"]["kind"], "drive-fault");
-    assert!(
-        s["stop"]["message"]
-            .as_str()
-            .unwrap()
-            .contains("stopped answering")
-    );
+    let s = assert_safe_stop(&run(&m, &out), &out, "drive-fault", "stopped answering");
     let t = s["stop"]["time_s"].as_f64().unwrap();
     assert!((45.0..47.0).contains(&t), "stopped at {t} s");
 }
@@ -159,18 +141,14 @@ fn a_drive_that_stops_answering_is_a_safe_stop() {
 fn polished_aluminium_is_refused_rather_than_driven_blind() {
     let m = variant("alu", "  seed: 1\n  profile: aluminium-218lux\n");
     let out = out_dir("alu");
-    let o = run(&m, &out);
-    assert_eq!(o.status.code(), Some(4));
-    let s = summary(&out);
-    assert_eq!(s["stop"]["kind"], "localization-lost");
+    let s = assert_safe_stop(&run(&m, &out), &out, "localization-lost", "refused");
     assert_eq!(s["legs_done"], 0);
     assert_eq!(s["frames"]["refused"], s["frames"]["localized"]);
-    assert_eq!(s["truth"]["left_plate"], false);
 }
 
 #[test]
 fn the_e_stop_path_halts_the_run() {
-    use planner::exec::{self, RunOptions, backends, clock::SimClock, records::Recorder};
+    use planner::exec::{self, RunOptions, backends, records::Recorder};
     use std::sync::atomic::Ordering;
     let m = planner::load(&root().join("missions/receipt-2x1-steel.yaml")).unwrap();
     let plan = planner::plan(&m);
@@ -225,9 +203,11 @@ impl planner::exec::telemetry::Telemetry for Phases {
     }
 }
 
-/// Runs the example mission with `opts`, `progress` watching, and an observer of its phases.
+/// Runs the example mission on `clock` with `opts`, `progress` watching, and an observer of
+/// its phases.
 fn run_with(
     name: &str,
+    clock: &mut dyn planner::exec::clock::Clock,
     opts: &planner::exec::RunOptions,
     progress: &mut dyn FnMut(&planner::exec::Progress),
 ) -> (
@@ -237,7 +217,7 @@ fn run_with(
     usize,
     std::path::PathBuf,
 ) {
-    use planner::exec::{self, backends, clock::SimClock, records::Recorder};
+    use planner::exec::{self, backends, records::Recorder};
     let m = planner::load(&root().join("missions/receipt-2x1-steel.yaml")).unwrap();
     let plan = planner::plan(&m);
     let out = out_dir(name);
@@ -246,15 +226,8 @@ fn run_with(
     let seen = phases.0.clone();
     rec.observe(Box::new(phases));
     let mut b = backends::build(&m).unwrap();
-    let r = exec::run(
-        &plan,
-        &mut b,
-        &mut rec,
-        &mut SimClock::default(),
-        opts,
-        progress,
-    );
-    rec.close_observers().unwrap();
+    let r = exec::run(&plan, &mut b, &mut rec, clock, opts, progress);
+    rec.close_observers(r.waited_s + r.run_time_s).unwrap();
     let (p, ticks) = seen.borrow().clone();
     (r, b.drive.status(), p, ticks, out)
 }
@@ -264,11 +237,12 @@ fn a_stop_command_brakes_the_crawler_rather_than_quick_stopping_it() {
     use std::sync::atomic::Ordering;
     let opts = planner::exec::RunOptions::default();
     let flag = opts.stop.clone();
-    let (r, drive, phases, ticks, out) = run_with("stop-command", &opts, &mut |p| {
-        if p.driven > 0.1 {
-            flag.store(true, Ordering::Relaxed);
-        }
-    });
+    let (r, drive, phases, ticks, out) =
+        run_with("stop-command", &mut SimClock::default(), &opts, &mut |p| {
+            if p.driven > 0.1 {
+                flag.store(true, Ordering::Relaxed);
+            }
+        });
     assert_eq!(r.stop.kind, "stop-command", "{:?}", r.stop);
     assert_eq!(r.legs_done, 0);
     assert!(
@@ -296,7 +270,8 @@ fn a_run_told_to_wait_for_start_keeps_the_drive_disabled_until_then() {
         std::thread::sleep(std::time::Duration::from_millis(300));
         stop.store(true, Ordering::Relaxed);
     });
-    let (r, drive, phases, ticks, out) = run_with("wait-stopped", &opts, &mut |_| {});
+    let (r, drive, phases, ticks, out) =
+        run_with("wait-stopped", &mut SimClock::default(), &opts, &mut |_| {});
     stopper.join().unwrap();
     assert_eq!(r.stop.kind, "stop-command");
     assert_eq!((ticks, r.frames, r.legs_done), (0, 0, 0));
@@ -308,7 +283,8 @@ fn a_run_told_to_wait_for_start_keeps_the_drive_disabled_until_then() {
             .contains("waiting for a start command")
     );
 
-    // Started from another thread: the run goes, from its first tick.
+    // Started from another thread, on the wall clock: the run goes from its first tick, and its
+    // mission time counts from the start command, not from when it began waiting.
     let start = Arc::new(AtomicBool::new(false));
     let opts = planner::exec::RunOptions {
         start: Some(start.clone()),
@@ -319,7 +295,8 @@ fn a_run_told_to_wait_for_start_keeps_the_drive_disabled_until_then() {
         start.store(true, Ordering::Relaxed);
     });
     let estop = opts.estop.clone();
-    let (r, _, phases, ticks, _) = run_with("wait-started", &opts, &mut |p| {
+    let mut clock = planner::exec::clock::WallClock::default();
+    let (r, _, phases, ticks, out) = run_with("wait-started", &mut clock, &opts, &mut |p| {
         if p.driven > 0.05 {
             estop.store(true, Ordering::Relaxed);
         }
@@ -328,6 +305,22 @@ fn a_run_told_to_wait_for_start_keeps_the_drive_disabled_until_then() {
     assert_eq!(r.stop.kind, "e-stop");
     assert!(ticks > 5);
     assert_eq!(phases, ["waiting", "running", "stopped"]);
+    assert!(r.waited_s >= 0.2, "waited {} s", r.waited_s);
+    let track = std::fs::read_to_string(out.join("track.csv")).unwrap();
+    let stamps: Vec<f64> = track
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert!(stamps[0] > r.waited_s, "first tick at {} s", stamps[0]);
+    // The stop is stamped on the run's clock, which began with the wait.
+    assert!(
+        (r.waited_s + r.run_time_s - r.stop.time_s).abs() < 1e-9,
+        "waited {} s + ran {} s, stopped at {} s",
+        r.waited_s,
+        r.run_time_s,
+        r.stop.time_s
+    );
 }
 
 #[test]

@@ -55,3 +55,30 @@ pub fn mission_file(group: &str, name: &str, text: &str) -> PathBuf {
     std::fs::write(&p, text).unwrap();
     p
 }
+
+/// Checks that a run ended as a safe, recorded stop of `kind` whose message contains
+/// `message`: exit status 4, the stop in `summary.json` and `log.txt`, the crawler never off the
+/// plate (when the simulator knows), and the ticks before the stop kept in `track.csv`. Returns
+/// the summary for the test's own checks.
+pub fn assert_safe_stop(o: &Output, out: &Path, kind: &str, message: &str) -> serde_json::Value {
+    assert_eq!(
+        o.status.code(),
+        Some(4),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let s = summary(out);
+    assert_eq!(s["completed"], false);
+    assert_eq!(s["stop"]["kind"], kind, "{}", s["stop"]);
+    let m = s["stop"]["message"].as_str().unwrap();
+    assert!(m.contains(message), "stop message {m:?} lacks {message:?}");
+    if !s["truth"].is_null() {
+        assert_eq!(s["truth"]["left_plate"], false, "{}", s["truth"]);
+    }
+    let log = std::fs::read_to_string(out.join("log.txt")).unwrap();
+    assert!(log.contains(&format!("STOP ({kind})")), "{log}");
+    let track = std::fs::read_to_string(out.join("track.csv")).unwrap();
+    let header = track.lines().next().unwrap_or_default();
+    assert!(header.starts_with("time_s,"), "track.csv header: {header}");
+    s
+}

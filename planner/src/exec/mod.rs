@@ -116,6 +116,8 @@ pub struct RunResult {
     pub run_time_s: Real,
     /// Wall-clock time the run took, s.
     pub wall_time_s: Real,
+    /// Time spent waiting for the start command before it (not in the two above), s.
+    pub waited_s: Real,
     /// Frames localized.
     pub frames: usize,
     /// Of which refused.
@@ -292,6 +294,8 @@ struct Runner<'a> {
     skew_err: Stat,
     min_clearance: Real,
     wall_start: Instant,
+    /// Run time of the start command (0 when the run did not wait for one).
+    started: Real,
     time_left: Real,
     /// Where indications were found on planned scan legs, for follow-up scans.
     follow_up_at: Vec<Point2>,
@@ -372,6 +376,8 @@ impl Runner<'_> {
         // The run goes on from now: on the wall clock, ticks are paced from the start command,
         // not from when the planner began waiting.
         self.t = self.clock.now();
+        self.started = self.t;
+        self.wall_start = Instant::now();
         let _ = self.rec.log(self.t, "start command received");
         Ok(())
     }
@@ -913,6 +919,7 @@ pub fn run(
         skew_err: Stat::default(),
         min_clearance: Real::INFINITY,
         wall_start: Instant::now(),
+        started: 0.0,
         time_left: plan.totals.duration,
         follow_up_at: Vec::new(),
         follow_up_legs: Vec::new(),
@@ -1102,8 +1109,9 @@ pub fn run(
         legs_done,
         legs_total,
         scan_legs_done: scan_done,
-        run_time_s: r.t,
+        run_time_s: r.t - r.started,
         wall_time_s: r.wall_start.elapsed().as_secs_f64(),
+        waited_s: r.started,
         frames: r.frames,
         refused_frames: r.refused_frames,
         gauges: r.result_gauges,

@@ -107,9 +107,26 @@ impl Recorder {
         }
     }
 
-    /// Closes every observer (all of them, even after one fails); the first failure is
-    /// returned with the observer's name.
-    pub fn close_observers(&mut self) -> Result<(), (String, std::io::Error)> {
+    /// Closes every observer (all of them, even after one fails), first logging, at run time
+    /// `time_s`, each one that dropped samples; the first failure is returned with the
+    /// observer's name.
+    pub fn close_observers(&mut self, time_s: f64) -> Result<(), (String, std::io::Error)> {
+        let drops: Vec<String> = self
+            .observers
+            .iter()
+            .filter(|o| o.dropped() > 0)
+            .map(|o| {
+                format!(
+                    "{}: {} sample(s) dropped because their readers could not keep up",
+                    o.name(),
+                    o.dropped()
+                )
+            })
+            .collect();
+        for line in drops {
+            self.log(time_s, &line)
+                .map_err(|e| ("log.txt".to_string(), e))?;
+        }
         let mut first = None;
         for mut o in self.observers.drain(..) {
             if let Err(e) = o.close() {
@@ -123,4 +140,55 @@ impl Recorder {
 /// A number for a CSV cell, empty when absent.
 pub fn cell(v: Option<f64>, decimals: usize) -> String {
     v.map(|x| format!("{x:.decimals$}")).unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::exec::telemetry::Tick;
+    use std::cell::RefCell;
+    use std::rc::Rc;
+
+    /// An observer that lost `dropped` samples and keeps the log lines it is told.
+    struct Lossy {
+        dropped: u64,
+        heard: Rc<RefCell<Vec<String>>>,
+    }
+
+    impl Telemetry for Lossy {
+        fn name(&self) -> String {
+            "lossy link".into()
+        }
+        fn tick(&mut self, _k: &Tick<'_>) {}
+        fn log(&mut self, _t: f64, _level: Level, text: &str) {
+            self.heard.borrow_mut().push(text.into());
+        }
+        fn dropped(&self) -> u64 {
+            self.dropped
+        }
+        fn close(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn an_observer_that_dropped_samples_is_named_in_the_log_when_the_run_ends() {
+        let dir = std::env::temp_dir().join(format!("records-drops-{}", std::process::id()));
+        let heard = Rc::new(RefCell::new(Vec::new()));
+        let mut rec = Recorder::create(&dir).unwrap();
+        for dropped in [0, 3] {
+            rec.observe(Box::new(Lossy {
+                dropped,
+                heard: heard.clone(),
+            }));
+        }
+        rec.close_observers(12.5).unwrap();
+        drop(rec);
+        let log = std::fs::read_to_string(dir.join("log.txt")).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+        let line = "lossy link: 3 sample(s) dropped because their readers could not keep up";
+        assert_eq!(log, format!("[    12.50 s] {line}\n"));
+        // Every observer is told, before any is closed: one line, heard twice.
+        assert_eq!(*heard.borrow(), vec![line.to_string(), line.to_string()]);
+    }
 }

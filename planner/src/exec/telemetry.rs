@@ -124,6 +124,11 @@ pub trait Telemetry {
     fn mission(&mut self, _t: Real, _s: &MissionState<'_>) {}
     /// A log line.
     fn log(&mut self, _t: Real, _level: Level, _text: &str) {}
+    /// Samples it could not pass on because its readers could not keep up; the run's log says
+    /// how many when it ends.
+    fn dropped(&self) -> u64 {
+        0
+    }
     /// Finishes (writes indexes, stops servers). Called once, after the run.
     fn close(&mut self) -> std::io::Result<()>;
 }

@@ -56,6 +56,7 @@ pub fn summary(plan: &Plan, run: &RunResult, started_utc: &str) -> Value {
         "frames": {"localized": run.frames, "refused": run.refused_frames},
         "run_time_s": r1(run.run_time_s),
         "wall_time_s": r3(run.wall_time_s),
+        "waited_s": r1(run.waited_s),
         "speed_up": r1(run.run_time_s / run.wall_time_s.max(1e-9)),
         "truth": run.truth.map(|t| json!({
             "cross_track_error_mm": figures(&t.cross_track_error_mm),
