@@ -10,18 +10,26 @@
 //! the recording. Publishing never waits (a full queue drops the sample), so a slow or absent
 //! subscriber cannot hold the crawler up.
 
+mod commands;
+mod convert;
+mod diagnostics;
 pub mod msg;
+
+pub use convert::camera_info;
 
 use crate::exec::RunOptions;
 use crate::exec::telemetry::{Level, MissionState, Phase, Telemetry, Tick};
 use crate::plan::{Plan, PlannedLeg};
+use commands::listen;
+use convert::{diagonal, optical, planar, stamped};
+use diagnostics::{Component, Counts, DRIVE, LOCALIZER, MISSION, PROBE};
 use msg::{
-    CameraInfo, DiagnosticArray, DiagnosticStatus, Header, Image, KeyValue, Log, Odometry,
-    PointCloud2, PointField, PoseWithCovariance, Quaternion, RegionOfInterest, StringMsg,
-    TFMessage, Time, Transform, TransformStamped, Twist, TwistWithCovariance, Typed, Vector3,
+    CameraInfo, DiagnosticArray, DiagnosticStatus, Header, Image, Log, Odometry, PointCloud2,
+    PointField, PoseWithCovariance, Quaternion, StringMsg, TFMessage, Time, Transform,
+    TwistWithCovariance, Typed, Vector3,
 };
 use planner_sdk::math::{Point3, Real};
-use planner_sdk::{CameraMount, EdgeEstimate, EncoderCounts, Intrinsics, Pose2, ScanSample};
+use planner_sdk::{EdgeEstimate, EncoderCounts, Intrinsics, Pose2, ScanSample};
 use ros2_client::{
     Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher,
     QosProfile, Subscription,
@@ -96,7 +104,7 @@ pub fn checked_domain(d: u32) -> Result<u16, Ros2Error> {
     }
 }
 
-fn now_ns() -> i64 {
+pub(crate) fn now_ns() -> i64 {
     std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map(|d| d.as_nanos() as i64)
@@ -144,67 +152,6 @@ fn publisher<M: Serialize + Typed>(
     let t = topic::<M>(node, domain, name, qos.clone())?;
     node.create_publisher(&t, Some(qos))
         .map_err(|e| failed(domain, name, &e))
-}
-
-/// One component's standing in `/diagnostics`.
-#[derive(Debug, Clone)]
-struct Component {
-    name: String,
-    hardware_id: String,
-    level: u8,
-    message: String,
-    values: Vec<(&'static str, String)>,
-}
-
-impl Component {
-    fn new(name: &str, hardware_id: &str) -> Component {
-        Component {
-            name: format!("planner: {name}"),
-            hardware_id: hardware_id.into(),
-            level: DiagnosticStatus::OK,
-            message: "not started".into(),
-            values: Vec::new(),
-        }
-    }
-
-    fn set(&mut self, key: &'static str, value: String) {
-        match self.values.iter_mut().find(|(k, _)| *k == key) {
-            Some(v) => v.1 = value,
-            None => self.values.push((key, value)),
-        }
-    }
-
-    fn status(&self) -> DiagnosticStatus {
-        DiagnosticStatus {
-            level: self.level,
-            name: self.name.clone(),
-            message: self.message.clone(),
-            hardware_id: self.hardware_id.clone(),
-            values: self
-                .values
-                .iter()
-                .map(|(k, v)| KeyValue {
-                    key: (*k).into(),
-                    value: v.clone(),
-                })
-                .collect(),
-        }
-    }
-}
-
-/// The four components reported, in this order.
-const LOCALIZER: usize = 0;
-const DRIVE: usize = 1;
-const PROBE: usize = 2;
-const MISSION: usize = 3;
-
-/// What the diagnostics count over the run.
-#[derive(Debug, Default)]
-struct Counts {
-    frames: u64,
-    refused: u64,
-    gauges: u64,
-    indications: u64,
 }
 
 /// The running bridge.
@@ -375,107 +322,6 @@ impl Bridge {
     }
 }
 
-/// Waits for commands until told to quit. What it cannot act on is answered on `/rosout` (from
-/// this thread, with its own writer, stamped with the wall clock like the run's own lines).
-fn listen(
-    sub: Subscription<StringMsg>,
-    answer: Publisher<Log>,
-    switches: &RunOptions,
-    quit: &AtomicBool,
-) {
-    let say = |level: u8, msg: String| {
-        let _ = answer.publish(Log {
-            stamp: Time::from_nanos(now_ns()),
-            level,
-            name: "planner".into(),
-            msg,
-            ..Log::default()
-        });
-    };
-    while !quit.load(Ordering::Relaxed) {
-        while let Ok(Some((m, _))) = sub.take() {
-            match m.data.trim().to_ascii_lowercase().as_str() {
-                "start" => match &switches.start {
-                    Some(s) => s.store(true, Ordering::Relaxed),
-                    None => say(
-                        Log::WARN,
-                        "start: this run was not told to wait for one (--wait-start); it is already going".into(),
-                    ),
-                },
-                "stop" => switches.stop.store(true, Ordering::Relaxed),
-                "estop" | "e-stop" => switches.estop.store(true, Ordering::Relaxed),
-                other => say(
-                    Log::WARN,
-                    format!("{COMMAND_TOPIC}: unknown command {other:?} (start, stop or estop)"),
-                ),
-            }
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
-fn stamped(stamp: Time, parent: &str, child: &str, transform: Transform) -> TransformStamped {
-    TransformStamped {
-        header: Header {
-            stamp,
-            frame_id: parent.into(),
-        },
-        child_frame_id: child.into(),
-        transform,
-    }
-}
-
-fn planar(p: &Pose2) -> Transform {
-    Transform {
-        translation: Vector3 {
-            x: p.x,
-            y: p.y,
-            z: 0.0,
-        },
-        rotation: Quaternion::yaw(p.heading),
-    }
-}
-
-/// The optical frame in `base_link`, as the recording has it (z along the view, x right, y down).
-fn optical(m: &CameraMount) -> Quaternion {
-    let q = crate::exec::recording::optical_rotation(m);
-    Quaternion {
-        x: q.i,
-        y: q.j,
-        z: q.k,
-        w: q.w,
-    }
-}
-
-/// The diagonal of a 6×6 covariance.
-fn diagonal(v: [f64; 6]) -> [f64; 36] {
-    let mut c = [0.0; 36];
-    for (i, x) in v.iter().enumerate() {
-        c[i * 7] = *x;
-    }
-    c
-}
-
-/// The camera's calibration as `sensor_msgs/CameraInfo` (a rectified depth image: no
-/// distortion, identity rectification).
-pub fn camera_info(header: Header, k: &Intrinsics) -> CameraInfo {
-    CameraInfo {
-        header,
-        height: k.height,
-        width: k.width,
-        distortion_model: "plumb_bob".into(),
-        d: vec![0.0; 5],
-        k: [k.fx, 0.0, k.ppx, 0.0, k.fy, k.ppy, 0.0, 0.0, 1.0],
-        r: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
-        p: [
-            k.fx, 0.0, k.ppx, 0.0, 0.0, k.fy, k.ppy, 0.0, 0.0, 0.0, 1.0, 0.0,
-        ],
-        binning_x: 0,
-        binning_y: 0,
-        roi: RegionOfInterest::default(),
-    }
-}
-
 impl Telemetry for Bridge {
     fn name(&self) -> String {
         format!("ROS 2 (domain {})", self.domain)
@@ -491,30 +337,7 @@ impl Telemetry for Bridge {
             transforms.push(stamped(stamp, "plate", "base_link_truth", planar(tp)));
         }
         self.send(|s| s.tf.publish(TFMessage { transforms }).is_ok());
-        // The twist in base_link from the fused poses of consecutive ticks.
-        let twist = match self.last_pose {
-            Some((t0, p0)) if k.t > t0 => {
-                let dt = k.t - t0;
-                let (dx, dy) = (k.pose.x - p0.x, k.pose.y - p0.y);
-                let (c, s) = (k.pose.heading.cos(), k.pose.heading.sin());
-                let mut dh = k.pose.heading - p0.heading;
-                dh = (dh + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
-                    - std::f64::consts::PI;
-                Twist {
-                    linear: Vector3 {
-                        x: (c * dx + s * dy) / dt,
-                        y: (-s * dx + c * dy) / dt,
-                        z: 0.0,
-                    },
-                    angular: Vector3 {
-                        x: 0.0,
-                        y: 0.0,
-                        z: dh / dt,
-                    },
-                }
-            }
-            _ => Twist::default(),
-        };
+        let twist = convert::twist_between(self.last_pose, k.t, &k.pose);
         self.last_pose = Some((k.t, k.pose));
         let odom = Odometry {
             header: self.header(k.t, "odom"),
@@ -738,6 +561,10 @@ impl Telemetry for Bridge {
             line: 0,
         };
         self.send(|s| s.rosout.publish(log).is_ok());
+    }
+
+    fn dropped(&self) -> u64 {
+        self.dropped
     }
 
     fn close(&mut self) -> std::io::Result<()> {
