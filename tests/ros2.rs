@@ -12,7 +12,8 @@ mod common;
 
 use common::{root, scratch, summary};
 use planner::ros2::msg::{
-    CameraInfo, DiagnosticArray, Image, Log, Odometry, PointCloud2, StringMsg, TFMessage, Typed,
+    CameraInfo, DiagnosticArray, Image, Log, Odometry, Path, PointCloud2, PolygonStamped,
+    StringMsg, TFMessage, Typed,
 };
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{
@@ -103,6 +104,9 @@ struct Ears {
     diagnostics: Subscription<DiagnosticArray>,
     state: Subscription<StringMsg>,
     rosout: Subscription<Log>,
+    plan: Subscription<Path>,
+    plate: Subscription<PolygonStamped>,
+    gauges: Subscription<PointCloud2>,
 }
 
 /// What it has heard so far.
@@ -117,6 +121,9 @@ struct Heard {
     diags: Vec<DiagnosticArray>,
     states: Vec<StringMsg>,
     logs: Vec<Log>,
+    plans: Vec<Path>,
+    plates: Vec<PolygonStamped>,
+    gauges: Vec<PointCloud2>,
 }
 
 impl Ears {
@@ -131,6 +138,9 @@ impl Ears {
             diagnostics: subscribe(node, "/diagnostics", false),
             state: subscribe(node, "/planner/mission_state", true),
             rosout: subscribe(node, "/rosout", true),
+            plan: subscribe(node, "/planner/plan", true),
+            plate: subscribe(node, "/planner/plate", true),
+            gauges: subscribe(node, "/planner/gauges", true),
         }
     }
 
@@ -144,6 +154,9 @@ impl Ears {
         drain(&self.diagnostics, &mut h.diags);
         drain(&self.state, &mut h.states);
         drain(&self.rosout, &mut h.logs);
+        drain(&self.plan, &mut h.plans);
+        drain(&self.plate, &mut h.plates);
+        drain(&self.gauges, &mut h.gauges);
     }
 }
 
@@ -235,6 +248,28 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
     assert_eq!(waiting["mission"], m.name.as_str());
     assert_eq!(waiting["legs_done"], 0);
     listen_until!("the static camera transform", 10, !h.statics.is_empty(), {});
+    // The plan, latched, before anything moves: the legs in order, the plate, the gauges.
+    listen_until!(
+        "the plan, the plate and the gauges",
+        10,
+        !h.plans.is_empty() && !h.plates.is_empty() && !h.gauges.is_empty(),
+        {}
+    );
+    let plan = planner::plan(&m);
+    let path = h.plans[0].clone();
+    assert_eq!(path.header.frame_id, "plate");
+    assert_eq!(path.poses.len(), plan.legs.len() + 1);
+    for (pose, leg) in path.poses[1..].iter().zip(&plan.legs) {
+        let p = pose.pose.position;
+        assert_eq!((p.x, p.y), (leg.to.x, leg.to.y), "leg {} ends", leg.number);
+    }
+    let outline = &h.plates[0].polygon.points;
+    assert_eq!(outline.len(), 4);
+    assert_eq!(
+        (outline[2].x as f64, outline[2].y as f64),
+        (m.plate.length, m.plate.width)
+    );
+    assert_eq!(h.gauges[0].width as usize, plan.layout.gauges.len());
     std::thread::sleep(Duration::from_millis(500));
     ears.hear(&mut h);
     assert!(h.odoms.is_empty(), "no odometry while waiting for start");
@@ -509,5 +544,7 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
         sample(&dir, h.diags.last().unwrap());
         sample(&dir, h.states.last().unwrap());
         sample(&dir, h.logs.last().unwrap());
+        sample(&dir, &path);
+        sample(&dir, &h.plates[0]);
     }
 }

@@ -13,10 +13,13 @@ import numpy as np
 from rosbags.typesys import Stores, get_typestore
 
 DISTRIBUTIONS = {
+    "foxy": Stores.ROS2_FOXY,
+    "galactic": Stores.ROS2_GALACTIC,
     "humble": Stores.ROS2_HUMBLE,
     "iron": Stores.ROS2_IRON,
     "jazzy": Stores.ROS2_JAZZY,
     "kilted": Stores.ROS2_KILTED,
+    "lyrical": Stores.ROS2_LYRICAL,
 }
 
 

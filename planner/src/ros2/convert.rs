@@ -1,10 +1,10 @@
 //! The run's values as ROS messages: poses as transforms in REP 105 frames, the camera mount
-//! as the optical frame, the calibration as `sensor_msgs/CameraInfo`, covariances, and the
-//! twist between two fused poses.
+//! as the optical frame, the calibration as `sensor_msgs/CameraInfo`, point clouds,
+//! covariances, and the twist between two fused poses.
 
 use super::msg::{
-    CameraInfo, Header, Quaternion, RegionOfInterest, Time, Transform, TransformStamped, Twist,
-    Vector3,
+    CameraInfo, Header, PointCloud2, PointField, Quaternion, RegionOfInterest, Time, Transform,
+    TransformStamped, Twist, Vector3,
 };
 use planner_sdk::math::Real;
 use planner_sdk::{CameraMount, Intrinsics, Pose2};
@@ -73,6 +73,34 @@ pub fn camera_info(header: Header, k: &Intrinsics) -> CameraInfo {
         binning_x: 0,
         binning_y: 0,
         roi: RegionOfInterest::default(),
+    }
+}
+
+/// Points as a `sensor_msgs/PointCloud2` of x, y, z float32 (the precision RViz and PCL use).
+pub(super) fn cloud(header: Header, pts: impl ExactSizeIterator<Item = [Real; 3]>) -> PointCloud2 {
+    let field = |name: &str, offset| PointField {
+        name: name.into(),
+        offset,
+        datatype: PointField::FLOAT32,
+        count: 1,
+    };
+    let n = pts.len() as u32;
+    let mut data = Vec::with_capacity(12 * pts.len());
+    for p in pts {
+        for v in p {
+            data.extend_from_slice(&(v as f32).to_le_bytes());
+        }
+    }
+    PointCloud2 {
+        header,
+        height: 1,
+        width: n,
+        fields: vec![field("x", 0), field("y", 4), field("z", 8)],
+        is_bigendian: false,
+        point_step: 12,
+        row_step: 12 * n,
+        data,
+        is_dense: true,
     }
 }
 

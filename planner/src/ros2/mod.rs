@@ -2,9 +2,10 @@
 //! (RustDDS through `ros2-client`), with no ROS install, as a node `/planner` any ROS 2 tool
 //! sees: `/tf` and `/tf_static` (REP 105: `plate` → `odom` → `base_link` →
 //! `camera_depth_optical_frame`, `base_link_truth` in simulation), the depth image and its
-//! camera info, the localizer's edge points (`sensor_msgs/PointCloud2`), `/odom` (`nav_msgs/Odometry`), `/diagnostics` (the localizer, the drive, the
-//! probe and the mission), `/planner/mission_state` (latched) and `/rosout`; it takes `start`,
-//! `stop` and `estop` on `/planner/command`.
+//! camera info, the localizer's edge points (`sensor_msgs/PointCloud2`), `/odom`
+//! (`nav_msgs/Odometry`), `/diagnostics` (the localizer, the drive, the probe and the mission),
+//! `/planner/mission_state`, the plan, the plate and the gauges (latched) and `/rosout`; it
+//! takes `start`, `stop` and `estop` on `/planner/command`.
 //!
 //! It is one more observer of the run ([`Telemetry`]): the control loop hands it what it hands
 //! the recording. Publishing never waits (a full queue drops the sample), so a slow or absent
@@ -14,6 +15,7 @@ mod commands;
 mod convert;
 mod diagnostics;
 pub mod msg;
+mod plan;
 
 pub use convert::camera_info;
 
@@ -24,8 +26,8 @@ use commands::listen;
 use convert::{diagonal, optical, planar, stamped};
 use diagnostics::{Component, Counts, DRIVE, LOCALIZER, MISSION, PROBE};
 use msg::{
-    CameraInfo, DiagnosticArray, DiagnosticStatus, Header, Image, Log, Odometry, PointCloud2,
-    PointField, PoseWithCovariance, Quaternion, StringMsg, TFMessage, Time, Transform,
+    CameraInfo, DiagnosticArray, DiagnosticStatus, Header, Image, Log, Odometry, Path, PointCloud2,
+    PolygonStamped, PoseWithCovariance, Quaternion, StringMsg, TFMessage, Time, Transform,
     TwistWithCovariance, Typed, Vector3,
 };
 use planner_sdk::math::{Point3, Real};
@@ -167,6 +169,12 @@ pub struct Bridge {
     diagnostics: Publisher<DiagnosticArray>,
     state: Publisher<StringMsg>,
     rosout: Publisher<Log>,
+    /// The plan's latched topics, kept so that late subscribers still get them.
+    plan_topics: (
+        Publisher<Path>,
+        Publisher<PolygonStamped>,
+        Publisher<PointCloud2>,
+    ),
     commands: Option<(Arc<AtomicBool>, JoinHandle<()>)>,
     components: [Component; 4],
     last_diagnostics: Option<Real>,
@@ -216,6 +224,11 @@ impl Bridge {
         let diagnostics = publisher(n, domain, "/diagnostics", stream(10))?;
         let state = publisher(n, domain, STATE_TOPIC, latched(1))?;
         let rosout = publisher(n, domain, "/rosout", latched(100))?;
+        let plan_topics = (
+            publisher(n, domain, "/planner/plan", latched(1))?,
+            publisher(n, domain, "/planner/plate", latched(1))?,
+            publisher(n, domain, "/planner/gauges", latched(1))?,
+        );
         let sub: Subscription<StringMsg> = {
             let t = topic::<StringMsg>(n, domain, COMMAND_TOPIC, stream(10))?;
             n.create_subscription(&t, Some(stream(10)))
@@ -258,6 +271,7 @@ impl Bridge {
             diagnostics,
             state,
             rosout,
+            plan_topics,
             commands: Some((quit, listener)),
             components: [
                 Component::new("localizer", plugins.localizer),
@@ -273,6 +287,15 @@ impl Bridge {
             _context: context,
         };
         b.send(|s| s.tf_static.publish(statics).is_ok());
+        let on_plate = b.header(0.0, "plate");
+        let (path, outline, gauges) = (
+            plan::path(plan, &on_plate),
+            plan::plate(plan, &on_plate),
+            plan::gauges(plan, &on_plate),
+        );
+        b.send(|s| s.plan_topics.0.publish(path).is_ok());
+        b.send(|s| s.plan_topics.1.publish(outline).is_ok());
+        b.send(|s| s.plan_topics.2.publish(gauges).is_ok());
         Ok(b)
     }
 
@@ -400,29 +423,8 @@ impl Telemetry for Bridge {
     }
 
     fn edge_points(&mut self, t: Real, pts: &[Point3]) {
-        let field = |name: &str, offset| PointField {
-            name: name.into(),
-            offset,
-            datatype: PointField::FLOAT32,
-            count: 1,
-        };
-        let mut data = Vec::with_capacity(pts.len() * 12);
-        for p in pts {
-            for v in [p.x, p.y, p.z] {
-                data.extend_from_slice(&(v as f32).to_le_bytes());
-            }
-        }
-        let cloud = PointCloud2 {
-            header: self.header(t, "base_link"),
-            height: 1,
-            width: pts.len() as u32,
-            fields: vec![field("x", 0), field("y", 4), field("z", 8)],
-            is_bigendian: false,
-            point_step: 12,
-            row_step: 12 * pts.len() as u32,
-            data,
-            is_dense: true,
-        };
+        let header = self.header(t, "base_link");
+        let cloud = convert::cloud(header, pts.iter().map(|p| [p.x, p.y, p.z]));
         self.send(|s| s.points.publish(cloud).is_ok());
     }
 

@@ -1,5 +1,5 @@
 //! The standard ROS 2 messages the bridge speaks, field for field as their `.msg` definitions
-//! (identical in Humble and Jazzy), so that serde's CDR encoding of them is the wire format any
+//! (identical from Foxy to Lyrical), so that serde's CDR encoding of them is the wire format any
 //! ROS 2 node decodes. Fixed-size arrays are CDR arrays (no length); `T[]` are sequences.
 
 use serde::{Deserialize, Serialize};
@@ -210,6 +210,41 @@ pub struct Pose {
     pub orientation: Quaternion,
 }
 
+/// `geometry_msgs/PoseStamped`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct PoseStamped {
+    pub header: Header,
+    pub pose: Pose,
+}
+
+/// `nav_msgs/Path`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Path {
+    pub header: Header,
+    pub poses: Vec<PoseStamped>,
+}
+
+/// `geometry_msgs/Point32`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Point32 {
+    pub x: f32,
+    pub y: f32,
+    pub z: f32,
+}
+
+/// `geometry_msgs/Polygon`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Polygon {
+    pub points: Vec<Point32>,
+}
+
+/// `geometry_msgs/PolygonStamped`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct PolygonStamped {
+    pub header: Header,
+    pub polygon: Polygon,
+}
+
 /// `geometry_msgs/PoseWithCovariance`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PoseWithCovariance {
@@ -308,6 +343,8 @@ typed! {
     CameraInfo => "sensor_msgs" / "CameraInfo",
     PointCloud2 => "sensor_msgs" / "PointCloud2",
     Odometry => "nav_msgs" / "Odometry",
+    Path => "nav_msgs" / "Path",
+    PolygonStamped => "geometry_msgs" / "PolygonStamped",
     DiagnosticArray => "diagnostic_msgs" / "DiagnosticArray",
     Clock => "rosgraph_msgs" / "Clock",
     Log => "rcl_interfaces" / "Log",
