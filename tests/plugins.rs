@@ -282,6 +282,7 @@ fn every_broken_plugin_gets_its_own_error() {
         String::from_utf8_lossy(&o.stderr)
     );
     assert_eq!(s["stop"]["kind"], "plugin-fault");
+    assert_eq!(s["stop"]["part"], "localizer");
     let msg = s["stop"]["message"].as_str().unwrap();
     assert!(msg.contains("faulty") && msg.contains("panicked"), "{msg}");
     // A name found nowhere says where it looked.

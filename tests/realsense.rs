@@ -102,6 +102,7 @@ fn a_run_whose_camera_stops_mid_mission_stops_safely_with_the_reason() {
         "plugin-fault",
         "fixture.bag ended after frame 20",
     );
+    assert_eq!(s["stop"]["part"], "frame-source");
     // The simulator's truth is not reported against a real camera's frames.
     assert!(s["truth"].is_null(), "{}", s["truth"]);
     let track = std::fs::read_to_string(out.join("track.csv")).unwrap();

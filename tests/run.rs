@@ -114,6 +114,7 @@ fn frames_going_blank_mid_leg_stop_the_crawler_and_keep_the_data() {
         "localization-lost",
         "consecutive frames refused",
     );
+    assert_eq!(s["stop"]["part"], "localizer");
     let t = s["stop"]["time_s"].as_f64().unwrap();
     assert!((60.0..64.0).contains(&t), "stopped at {t} s");
     // What was recorded before the stop is all there.
@@ -133,6 +134,7 @@ fn a_drive_that_stops_answering_is_a_safe_stop() {
     let m = variant("silent", "  seed: 1\n  drive_silent_after_s: 45\n");
     let out = out_dir("silent");
     let s = assert_safe_stop(&run(&m, &out), &out, "drive-fault", "stopped answering");
+    assert_eq!(s["stop"]["part"], "drive");
     let t = s["stop"]["time_s"].as_f64().unwrap();
     assert!((45.0..47.0).contains(&t), "stopped at {t} s");
 }

@@ -52,6 +52,22 @@ pub struct Stop {
     pub leg: Option<usize>,
     /// Run time, s.
     pub time_s: Real,
+    /// The part it came from, when it came from one.
+    pub part: Option<Part>,
+}
+
+/// The parts of the crawler a stop can come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Part {
+    /// The depth camera (or its recording).
+    FrameSource,
+    /// The localizer.
+    Localizer,
+    /// The drive.
+    Drive,
+    /// The NDE probe.
+    Probe,
 }
 
 /// One spot gauge taken.
@@ -309,17 +325,41 @@ impl Runner<'_> {
     /// A stop for cause: the drive quick-stops.
     fn halt(&mut self, kind: &'static str, message: String, leg: Option<usize>) -> Halt {
         let _ = self.b.drive.estop();
-        self.stopped(kind, message, leg)
+        let part = match kind {
+            "drive-fault" => Some(Part::Drive),
+            "localization-lost" => Some(Part::Localizer),
+            _ => None,
+        };
+        self.stopped(kind, message, leg, part)
+    }
+
+    /// A stop for a plugin that failed: the drive quick-stops; the message names the plugin.
+    fn plugin_fault(&mut self, part: Part, e: &dyn std::fmt::Display, leg: Option<usize>) -> Halt {
+        let name = match part {
+            Part::FrameSource => self.b.source.name(),
+            Part::Localizer => self.b.localizer.name(),
+            Part::Drive => self.b.drive.name(),
+            Part::Probe => self.b.probe.name(),
+        };
+        let message = format!("{name}: {e}");
+        let _ = self.b.drive.estop();
+        self.stopped("plugin-fault", message, leg, Some(part))
     }
 
     /// A stop asked for from outside: the drive brakes on its ramps rather than quick-stopping.
     fn controlled_stop(&mut self, leg: Option<usize>) -> Halt {
         let _ = self.b.drive.stop();
-        self.stopped("stop-command", "stop command received".into(), leg)
+        self.stopped("stop-command", "stop command received".into(), leg, None)
     }
 
     /// Logs a stop and says why the run ended.
-    fn stopped(&mut self, kind: &'static str, message: String, leg: Option<usize>) -> Halt {
+    fn stopped(
+        &mut self,
+        kind: &'static str,
+        message: String,
+        leg: Option<usize>,
+        part: Option<Part>,
+    ) -> Halt {
         let _ = self.rec.log(
             self.t,
             &format!(
@@ -332,6 +372,7 @@ impl Runner<'_> {
             message,
             leg,
             time_s: self.t,
+            part,
         }
     }
 
@@ -482,11 +523,7 @@ impl Runner<'_> {
             Ok(Some(f)) => f,
             Ok(None) => return Ok((None, Some("no frame".into()))),
             Err(e) => {
-                return Err(self.halt(
-                    "plugin-fault",
-                    format!("{}: {e}", self.b.source.name()),
-                    Some(leg),
-                ));
+                return Err(self.plugin_fault(Part::FrameSource, &e, Some(leg)));
             }
         };
         let t = self.t;
@@ -516,11 +553,7 @@ impl Runner<'_> {
                 self.refused_frames += 1;
                 Ok((None, Some(r.reason)))
             }
-            Err(e) => Err(self.halt(
-                "plugin-fault",
-                format!("{}: {e}", self.b.localizer.name()),
-                Some(leg),
-            )),
+            Err(e) => Err(self.plugin_fault(Part::Localizer, &e, Some(leg))),
         }
     }
 
@@ -638,11 +671,7 @@ impl Runner<'_> {
                 let reading = match self.b.probe.gauge() {
                     Ok(r) => r,
                     Err(e) => {
-                        return Err(self.halt(
-                            "plugin-fault",
-                            format!("{}: {e}", self.b.probe.name()),
-                            Some(n),
-                        ));
+                        return Err(self.plugin_fault(Part::Probe, &e, Some(n)));
                     }
                 };
                 let g = &leg.gauges[next_gauge];
@@ -688,11 +717,7 @@ impl Runner<'_> {
                 let s = match self.b.probe.sample() {
                     Ok(s) => s,
                     Err(e) => {
-                        return Err(self.halt(
-                            "plugin-fault",
-                            format!("{}: {e}", self.b.probe.name()),
-                            Some(n),
-                        ));
+                        return Err(self.plugin_fault(Part::Probe, &e, Some(n)));
                     }
                 };
                 let true_probe = self.b.truth.as_ref().map(|t| self.probe_point(&t.pose()));
@@ -947,14 +972,10 @@ pub fn run(
     let outcome = (|| -> Result<(), Halt> {
         r.wait_for_start()?;
         if let Err(e) = r.b.source.start() {
-            return Err(r.halt("plugin-fault", format!("{}: {e}", r.b.source.name()), None));
+            return Err(r.plugin_fault(Part::FrameSource, &e, None));
         }
         if let Err(e) = r.b.localizer.start() {
-            return Err(r.halt(
-                "plugin-fault",
-                format!("{}: {e}", r.b.localizer.name()),
-                None,
-            ));
+            return Err(r.plugin_fault(Part::Localizer, &e, None));
         }
         if let Err(e) = r.b.drive.enable() {
             return Err(r.halt("drive-fault", format!("{}: {e}", r.b.drive.name()), None));
@@ -1052,6 +1073,7 @@ pub fn run(
             message: format!("all {} legs driven", legs_total),
             leg: None,
             time_s: r.t,
+            part: None,
         },
         Err(s) => s,
     };

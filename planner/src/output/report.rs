@@ -35,7 +35,7 @@ pub fn summary(plan: &Plan, run: &RunResult, started_utc: &str) -> Value {
         "plate_id": m.plate.id,
         "started_utc": started_utc,
         "completed": run.stop.kind == "completed",
-        "stop": {"kind": run.stop.kind, "message": run.stop.message, "leg": run.stop.leg, "time_s": r1(run.stop.time_s)},
+        "stop": {"kind": run.stop.kind, "message": run.stop.message, "leg": run.stop.leg, "time_s": r1(run.stop.time_s), "part": run.stop.part},
         "legs_done": run.legs_done,
         "legs_total": run.legs_total,
         "scan_legs_done": run.scan_legs_done,

@@ -19,8 +19,8 @@ mod plan;
 
 pub use convert::camera_info;
 
-use crate::exec::RunOptions;
 use crate::exec::telemetry::{Level, MissionState, Phase, Telemetry, Tick};
+use crate::exec::{Part, RunOptions};
 use crate::plan::{Plan, PlannedLeg};
 use commands::listen;
 use convert::{diagonal, optical, planar, stamped};
@@ -524,19 +524,11 @@ impl Telemetry for Bridge {
         };
         // A stop caused by a component shows on that component too.
         if let Some(stop) = s.stop {
-            let which = match stop.kind {
-                "drive-fault" => Some(DRIVE),
-                "localization-lost" => Some(LOCALIZER),
-                "plugin-fault"
-                    if stop
-                        .message
-                        .starts_with(&self.components[PROBE].hardware_id) =>
-                {
-                    Some(PROBE)
-                }
-                "plugin-fault" => Some(LOCALIZER),
-                _ => None,
-            };
+            let which = stop.part.map(|p| match p {
+                Part::FrameSource | Part::Localizer => LOCALIZER,
+                Part::Drive => DRIVE,
+                Part::Probe => PROBE,
+            });
             if let Some(w) = which {
                 let m = stop.message.clone();
                 self.standing(t, w, DiagnosticStatus::ERROR, m);
