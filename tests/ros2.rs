@@ -6,7 +6,7 @@
 //!
 //! With `PLANNER_ROS2_SAMPLES=DIR`, one sample of each message type is also written there as
 //! CDR (as it came off the wire, re-encoded) with its fields as JSON, for
-//! `.ci/ros2-check.py` to decode with the message definitions of ROS 2 distributions.
+//! `tests/ros2_decode.py` to decode with the message definitions of ROS 2 distributions.
 
 mod common;
 
