@@ -179,7 +179,7 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
             .args(["--quiet", "--ros2", "--ros2-domain", &domain.to_string()])
             .arg("--wait-start")
             .current_dir(root())
-            .stdout(Stdio::null())
+            .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()
             .expect("planner starts"),
@@ -333,6 +333,19 @@ fn a_run_on_ros2_decodes_as_standard_types_and_obeys_start_and_stop() {
     assert_eq!(status.code(), Some(4), "a stopped run exits 4");
     let s = summary(&out);
     assert_eq!(s["stop"]["kind"], "stop-command", "{}", s["stop"]);
+    // The wait is told apart from the mission's own time.
+    let waited = s["waited_s"].as_f64().unwrap();
+    assert!(waited >= 0.5, "waited {waited} s");
+    let mut said = String::new();
+    use std::io::Read;
+    planner
+        .0
+        .stdout
+        .take()
+        .unwrap()
+        .read_to_string(&mut said)
+        .unwrap();
+    assert!(said.contains("waiting for the start command"), "{said}");
     ears.hear(&mut h);
     let last = state_of(h.states.last().unwrap());
     assert_eq!(last["state"], "stopped", "{last}");

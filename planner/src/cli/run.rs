@@ -222,6 +222,12 @@ pub fn run(a: Args) -> Result<ExitCode> {
         result.wall_time_s,
         summary["speed_up"]
     );
+    if result.waited_s > 0.0 {
+        text.push_str(&format!(
+            " Started after {:.0} s waiting for the start command.",
+            result.waited_s
+        ));
+    }
     if let Some(t) = result.truth {
         text.push_str(&format!(
             " Against truth: cross-track {:.1} ± {:.1} mm (mean |e| {:.1} mm), edge estimate RMSE {:.1} mm, skew RMSE {:.2}°.",
