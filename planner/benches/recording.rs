@@ -8,7 +8,9 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use planner::exec::recording::Recording;
 use planner::exec::telemetry::{Telemetry, Tick};
-use planner_sdk::{EdgeEstimate, EdgeSide, EncoderCounts, EstimateQuality, Intrinsics, Pose2};
+use planner_sdk::{
+    DriveStatus, EdgeEstimate, EdgeSide, EncoderCounts, EstimateQuality, Intrinsics, Pose2,
+};
 use std::path::Path;
 
 const MISSION: &str = "
@@ -87,7 +89,7 @@ fn run(
                 pose: Pose2::new(0.5, 0.2, 0.0),
                 state: (0.2, 0.0, 1.4),
                 cmd: (0.04, 0.04),
-                drive: "ready",
+                drive: &DriveStatus::Ready,
                 truth: Some(Pose2::new(0.5, 0.2, 0.0)),
             });
         })

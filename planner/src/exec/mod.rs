@@ -22,7 +22,6 @@ use backends::Backends;
 use clock::Clock;
 use control::TargetSystem;
 use fusion::{EdgeState, Fusion, Noise};
-use planner_sdk::DriveStatus;
 use planner_sdk::math::{Point2, Real, Vector3};
 use planner_sdk::{
     DepthFrame, EdgeEstimate, EdgeSide, EstimateQuality, Guidance, LegKind, Localization,
@@ -324,26 +323,32 @@ type Halt = Stop;
 impl Runner<'_> {
     /// A stop for cause: the drive quick-stops.
     fn halt(&mut self, kind: &'static str, message: String, leg: Option<usize>) -> Halt {
+        self.halt_in(kind, message, leg, None)
+    }
+
+    /// A stop for cause in one part of the crawler: the drive quick-stops.
+    fn halt_in(
+        &mut self,
+        kind: &'static str,
+        message: String,
+        leg: Option<usize>,
+        part: Option<Part>,
+    ) -> Halt {
         let _ = self.b.drive.estop();
-        let part = match kind {
-            "drive-fault" => Some(Part::Drive),
-            "localization-lost" => Some(Part::Localizer),
-            _ => None,
-        };
         self.stopped(kind, message, leg, part)
     }
 
-    /// A stop for a plugin that failed: the drive quick-stops; the message names the plugin.
-    fn plugin_fault(&mut self, part: Part, e: &dyn std::fmt::Display, leg: Option<usize>) -> Halt {
-        let name = match part {
-            Part::FrameSource => self.b.source.name(),
-            Part::Localizer => self.b.localizer.name(),
-            Part::Drive => self.b.drive.name(),
-            Part::Probe => self.b.probe.name(),
+    /// A stop for a back end that returned an error, named in the message: a drive fault for
+    /// the drive, a plugin fault for the others.
+    fn fault(&mut self, part: Part, e: &dyn std::fmt::Display, leg: Option<usize>) -> Halt {
+        let (kind, name) = match part {
+            Part::FrameSource => ("plugin-fault", self.b.source.name()),
+            Part::Localizer => ("plugin-fault", self.b.localizer.name()),
+            Part::Drive => ("drive-fault", self.b.drive.name()),
+            Part::Probe => ("plugin-fault", self.b.probe.name()),
         };
         let message = format!("{name}: {e}");
-        let _ = self.b.drive.estop();
-        self.stopped("plugin-fault", message, leg, Some(part))
+        self.halt_in(kind, message, leg, Some(part))
     }
 
     /// A stop asked for from outside: the drive brakes on its ramps rather than quick-stopping.
@@ -436,11 +441,7 @@ impl Runner<'_> {
         let enc = match self.b.drive.encoders() {
             Ok(e) => e,
             Err(e) => {
-                return Err(self.halt(
-                    "drive-fault",
-                    format!("{}: {e}", self.b.drive.name()),
-                    Some(leg),
-                ));
+                return Err(self.fault(Part::Drive, &e, Some(leg)));
             }
         };
         let t = self.t;
@@ -455,11 +456,7 @@ impl Runner<'_> {
 
     fn command(&mut self, w: WheelSpeeds, leg: usize) -> Result<(), Halt> {
         if let Err(e) = self.b.drive.command(w, self.dt) {
-            return Err(self.halt(
-                "drive-fault",
-                format!("{}: {e}", self.b.drive.name()),
-                Some(leg),
-            ));
+            return Err(self.fault(Part::Drive, &e, Some(leg)));
         }
         Ok(())
     }
@@ -523,7 +520,7 @@ impl Runner<'_> {
             Ok(Some(f)) => f,
             Ok(None) => return Ok((None, Some("no frame".into()))),
             Err(e) => {
-                return Err(self.plugin_fault(Part::FrameSource, &e, Some(leg)));
+                return Err(self.fault(Part::FrameSource, &e, Some(leg)));
             }
         };
         let t = self.t;
@@ -553,7 +550,7 @@ impl Runner<'_> {
                 self.refused_frames += 1;
                 Ok((None, Some(r.reason)))
             }
-            Err(e) => Err(self.plugin_fault(Part::Localizer, &e, Some(leg))),
+            Err(e) => Err(self.fault(Part::Localizer, &e, Some(leg))),
         }
     }
 
@@ -627,10 +624,11 @@ impl Runner<'_> {
                 self.refused_at.push(self.pose.point());
             }
             if refused_run >= safety.stop_after_refused_frames {
-                return Err(self.halt(
+                return Err(self.halt_in(
                     "localization-lost",
                     format!("{refused_run} consecutive frames refused (last: {last_refusal})"),
                     Some(n),
+                    Some(Part::Localizer),
                 ));
             }
             let settling = tick_no < settle_ticks;
@@ -671,7 +669,7 @@ impl Runner<'_> {
                 let reading = match self.b.probe.gauge() {
                     Ok(r) => r,
                     Err(e) => {
-                        return Err(self.plugin_fault(Part::Probe, &e, Some(n)));
+                        return Err(self.fault(Part::Probe, &e, Some(n)));
                     }
                 };
                 let g = &leg.gauges[next_gauge];
@@ -717,7 +715,7 @@ impl Runner<'_> {
                 let s = match self.b.probe.sample() {
                     Ok(s) => s,
                     Err(e) => {
-                        return Err(self.plugin_fault(Part::Probe, &e, Some(n)));
+                        return Err(self.fault(Part::Probe, &e, Some(n)));
                     }
                 };
                 let true_probe = self.b.truth.as_ref().map(|t| self.probe_point(&t.pose()));
@@ -832,12 +830,7 @@ impl Runner<'_> {
             );
             self.record(|r| r.track(&row))?;
             if self.rec.observed() {
-                let drive = match self.b.drive.status() {
-                    DriveStatus::Ready => "ready".to_string(),
-                    DriveStatus::Stopped => "stopped".to_string(),
-                    DriveStatus::Fault(f) => format!("fault: {f}"),
-                    _ => "unknown".to_string(),
-                };
+                let drive = self.b.drive.status();
                 let tick = telemetry::Tick {
                     t: self.t,
                     leg: n,
@@ -972,13 +965,13 @@ pub fn run(
     let outcome = (|| -> Result<(), Halt> {
         r.wait_for_start()?;
         if let Err(e) = r.b.source.start() {
-            return Err(r.plugin_fault(Part::FrameSource, &e, None));
+            return Err(r.fault(Part::FrameSource, &e, None));
         }
         if let Err(e) = r.b.localizer.start() {
-            return Err(r.plugin_fault(Part::Localizer, &e, None));
+            return Err(r.fault(Part::Localizer, &e, None));
         }
         if let Err(e) = r.b.drive.enable() {
-            return Err(r.halt("drive-fault", format!("{}: {e}", r.b.drive.name()), None));
+            return Err(r.fault(Part::Drive, &e, None));
         }
         r.enc = match r.b.drive.encoders() {
             Ok(e) => {
@@ -987,7 +980,7 @@ pub fn run(
                 e
             }
             Err(e) => {
-                return Err(r.halt("drive-fault", format!("{}: {e}", r.b.drive.name()), None));
+                return Err(r.fault(Part::Drive, &e, None));
             }
         };
         let mut queue: Vec<PlannedLeg> = plan.legs.clone();

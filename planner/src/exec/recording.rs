@@ -5,7 +5,9 @@
 //! `base_link_truth` in simulation. Well-known Foxglove schemas where one fits; JSON with a
 //! JSON Schema for the engine's own records; the localizer's edge points as a point cloud.
 
-use super::telemetry::{Level, MissionState, Telemetry, Tick};
+use super::telemetry::{
+    Level, MissionState, Telemetry, Tick, depth_bytes, drive_text, xyz_f32_bytes,
+};
 use crate::mission::model::Mission;
 use crate::plan::Plan;
 use foxglove::messages::packed_element_field::NumericType;
@@ -408,7 +410,11 @@ impl Telemetry for Recording {
             }),
         );
         self.json("/cmd/wheels", k.t, command_json(k.cmd));
-        self.json("/drive/status", k.t, serde_json::json!({"status": k.drive}));
+        self.json(
+            "/drive/status",
+            k.t,
+            serde_json::json!({"status": drive_text(k.drive)}),
+        );
     }
 
     /// A depth frame the localizer used (every `depth_image_every`th) with its calibration.
@@ -418,7 +424,7 @@ impl Telemetry for Recording {
             return;
         }
         // The message owns its pixels, so each image needs its own buffer.
-        let pixels: Vec<u8> = data.iter().flat_map(|v| v.to_le_bytes()).collect();
+        let pixels = depth_bytes(data);
         let frame_id = "camera_depth_optical_frame".to_string();
         self.image.log_with_time(
             &RawImage {
@@ -457,12 +463,7 @@ impl Telemetry for Recording {
 
     /// The edge points the localizer's fit used (crawler frame, plate surface).
     fn edge_points(&mut self, t: Real, pts: &[planner_sdk::math::Point3]) {
-        let mut data = Vec::with_capacity(pts.len() * 12);
-        for p in pts {
-            for v in [p.x, p.y, p.z] {
-                data.extend_from_slice(&(v as f32).to_le_bytes());
-            }
-        }
+        let data = xyz_f32_bytes(pts.iter().map(|p| [p.x, p.y, p.z]));
         let field = |name: &str, offset| PackedElementField {
             name: name.into(),
             offset,

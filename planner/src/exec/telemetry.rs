@@ -5,7 +5,7 @@
 use super::Stop;
 use crate::plan::PlannedLeg;
 use planner_sdk::math::{Point3, Real};
-use planner_sdk::{EdgeEstimate, EncoderCounts, Intrinsics, Pose2, ScanSample};
+use planner_sdk::{DriveStatus, EdgeEstimate, EncoderCounts, Intrinsics, Pose2, ScanSample};
 
 /// Log levels, as Foxglove's `Log` and ROS's `rcl_interfaces/Log` number them (÷10 for ROS).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -30,10 +30,37 @@ pub struct Tick<'a> {
     pub state: (Real, Real, Real),
     /// Wheel commands, m/s.
     pub cmd: (Real, Real),
-    /// The drive's state (`ready`, `stopped`, `fault: …`).
-    pub drive: &'a str,
+    /// The drive's state.
+    pub drive: &'a DriveStatus,
     /// The true pose, in simulation.
     pub truth: Option<Pose2>,
+}
+
+/// Depth pixels as the bytes of a little-endian 16UC1 image, as both Foxglove and ROS carry it.
+pub fn depth_bytes(data: &[u16]) -> Vec<u8> {
+    data.iter().flat_map(|v| v.to_le_bytes()).collect()
+}
+
+/// Points as packed little-endian x, y, z float32, 12 bytes a point (the layout of Foxglove's
+/// and ROS's point clouds, and the precision viewers use).
+pub fn xyz_f32_bytes(pts: impl ExactSizeIterator<Item = [Real; 3]>) -> Vec<u8> {
+    let mut data = Vec::with_capacity(12 * pts.len());
+    for p in pts {
+        for v in p {
+            data.extend_from_slice(&(v as f32).to_le_bytes());
+        }
+    }
+    data
+}
+
+/// The drive's state in words: `ready`, `stopped`, `fault: …`.
+pub fn drive_text(s: &DriveStatus) -> String {
+    match s {
+        DriveStatus::Ready => "ready".into(),
+        DriveStatus::Stopped => "stopped".into(),
+        DriveStatus::Fault(f) => format!("fault: {f}"),
+        _ => "unknown".into(),
+    }
 }
 
 /// Where the mission is.

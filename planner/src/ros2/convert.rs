@@ -6,6 +6,7 @@ use super::msg::{
     CameraInfo, Header, PointCloud2, PointField, Quaternion, RegionOfInterest, Time, Transform,
     TransformStamped, Twist, Vector3,
 };
+use crate::exec::telemetry::xyz_f32_bytes;
 use planner_sdk::math::Real;
 use planner_sdk::{CameraMount, Intrinsics, Pose2};
 
@@ -76,7 +77,7 @@ pub fn camera_info(header: Header, k: &Intrinsics) -> CameraInfo {
     }
 }
 
-/// Points as a `sensor_msgs/PointCloud2` of x, y, z float32 (the precision RViz and PCL use).
+/// Points as a `sensor_msgs/PointCloud2` of x, y, z float32.
 pub(super) fn cloud(header: Header, pts: impl ExactSizeIterator<Item = [Real; 3]>) -> PointCloud2 {
     let field = |name: &str, offset| PointField {
         name: name.into(),
@@ -85,12 +86,7 @@ pub(super) fn cloud(header: Header, pts: impl ExactSizeIterator<Item = [Real; 3]
         count: 1,
     };
     let n = pts.len() as u32;
-    let mut data = Vec::with_capacity(12 * pts.len());
-    for p in pts {
-        for v in p {
-            data.extend_from_slice(&(v as f32).to_le_bytes());
-        }
-    }
+    let data = xyz_f32_bytes(pts);
     PointCloud2 {
         header,
         height: 1,

@@ -19,7 +19,9 @@ mod plan;
 
 pub use convert::camera_info;
 
-use crate::exec::telemetry::{Level, MissionState, Phase, Telemetry, Tick};
+use crate::exec::telemetry::{
+    Level, MissionState, Phase, Telemetry, Tick, depth_bytes, drive_text,
+};
 use crate::exec::{Part, RunOptions};
 use crate::plan::{Plan, PlannedLeg};
 use commands::listen;
@@ -31,7 +33,7 @@ use msg::{
     TwistWithCovariance, Typed, Vector3,
 };
 use planner_sdk::math::{Point3, Real};
-use planner_sdk::{EdgeEstimate, EncoderCounts, Intrinsics, Pose2, ScanSample};
+use planner_sdk::{DriveStatus, EdgeEstimate, EncoderCounts, Intrinsics, Pose2, ScanSample};
 use ros2_client::{
     Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher,
     QosProfile, Subscription,
@@ -333,6 +335,14 @@ impl Bridge {
         self.send(|s| s.diagnostics.publish(msg).is_ok());
     }
 
+    /// Ends the command listener (once; later calls do nothing).
+    fn stop_listening(&mut self) {
+        if let Some((quit, listener)) = self.commands.take() {
+            quit.store(true, Ordering::Relaxed);
+            let _ = listener.join();
+        }
+    }
+
     /// Sets a component's level and message; a change of level goes out at once.
     fn standing(&mut self, t: Real, which: usize, level: u8, message: String) {
         let c = &mut self.components[which];
@@ -383,11 +393,11 @@ impl Telemetry for Bridge {
             },
         };
         self.send(|s| s.odom.publish(odom).is_ok());
-        let (level, message) = match k.drive {
-            "ready" => (DiagnosticStatus::OK, "ready".to_string()),
-            "stopped" => (DiagnosticStatus::OK, "stopped".to_string()),
-            f => (DiagnosticStatus::ERROR, f.to_string()),
+        let level = match k.drive {
+            DriveStatus::Ready | DriveStatus::Stopped => DiagnosticStatus::OK,
+            _ => DiagnosticStatus::ERROR,
         };
+        let message = drive_text(k.drive);
         let d = &mut self.components[DRIVE];
         d.set("cmd_left_mm_s", format!("{:.1}", k.cmd.0 * 1e3));
         d.set("cmd_right_mm_s", format!("{:.1}", k.cmd.1 * 1e3));
@@ -415,7 +425,7 @@ impl Telemetry for Bridge {
             encoding: "16UC1".into(),
             is_bigendian: 0,
             step: 2 * k.width,
-            data: data.iter().flat_map(|v| v.to_le_bytes()).collect(),
+            data: depth_bytes(data),
         };
         self.send(|s| s.image.publish(image).is_ok());
         let info = camera_info(header, k);
@@ -562,10 +572,7 @@ impl Telemetry for Bridge {
     }
 
     fn close(&mut self) -> std::io::Result<()> {
-        if let Some((quit, listener)) = self.commands.take() {
-            quit.store(true, Ordering::Relaxed);
-            let _ = listener.join();
-        }
+        self.stop_listening();
         // Latched samples stay with the writer: give late subscribers a moment to fetch the
         // final mission state before the participant leaves.
         std::thread::sleep(Duration::from_millis(200));
@@ -575,9 +582,6 @@ impl Telemetry for Bridge {
 
 impl Drop for Bridge {
     fn drop(&mut self) {
-        if let Some((quit, listener)) = self.commands.take() {
-            quit.store(true, Ordering::Relaxed);
-            let _ = listener.join();
-        }
+        self.stop_listening();
     }
 }
