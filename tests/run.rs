@@ -150,29 +150,15 @@ fn polished_aluminium_is_refused_rather_than_driven_blind() {
 
 #[test]
 fn the_e_stop_path_halts_the_run() {
-    use planner::exec::{self, RunOptions, backends, records::Recorder};
     use std::sync::atomic::Ordering;
-    let m = planner::load(&root().join("missions/receipt-2x1-steel.yaml")).unwrap();
-    let plan = planner::plan(&m);
-    let out = out_dir("estop");
-    let mut rec = Recorder::create(&out).unwrap();
-    let mut b = backends::build(&m).unwrap();
-    let opts = RunOptions::default();
+    let opts = planner::exec::RunOptions::default();
     let flag = opts.estop.clone();
     // Press the e-stop once the crawler has driven 100 mm.
-    let mut progress = |p: &exec::Progress| {
+    let (r, _, _, _, out) = run_with("estop", &mut SimClock::default(), &opts, &mut |p| {
         if p.driven > 0.1 {
             flag.store(true, Ordering::Relaxed);
         }
-    };
-    let r = exec::run(
-        &plan,
-        &mut b,
-        &mut rec,
-        &mut SimClock::default(),
-        &opts,
-        &mut progress,
-    );
+    });
     assert_eq!(r.stop.kind, "e-stop");
     assert_eq!(r.legs_done, 0);
     assert!(r.path.len() > 10, "the track up to the stop is kept");
@@ -229,7 +215,7 @@ fn run_with(
     rec.observe(Box::new(phases));
     let mut b = backends::build(&m).unwrap();
     let r = exec::run(&plan, &mut b, &mut rec, clock, opts, progress);
-    rec.close_observers(r.waited_s + r.run_time_s).unwrap();
+    rec.close_observers(r.stop.time_s).unwrap();
     let (p, ticks) = seen.borrow().clone();
     (r, b.drive.status(), p, ticks, out)
 }

@@ -104,7 +104,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         &RunOptions::default(),
         &mut |_| {},
     );
-    rec.close_observers(result.waited_s + result.run_time_s)
+    rec.close_observers(result.stop.time_s)
         .map_err(|(name, e)| anyhow::anyhow!("cannot finish {name}: {e}"))?;
     let new = collector.take();
     let (n_est, d_est) = replay::compare(&old_estimates, &new.estimates, ESTIMATE_FIELDS);

@@ -188,7 +188,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         };
     let result = exec::run(&plan, &mut b, &mut rec, clock, &opts, &mut progress);
     bar.finish_and_clear();
-    rec.close_observers(result.waited_s + result.run_time_s)
+    rec.close_observers(result.stop.time_s)
         .map_err(|(name, e)| anyhow::anyhow!("cannot finish {name} in {}: {e}", dir.display()))?;
     let mut evaluation = planner::results::evaluate_folder(&m, &m.acceptance, &dir)?;
     if result.stop.kind != "completed" {
