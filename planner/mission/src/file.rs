@@ -222,6 +222,15 @@ pub struct SimulationFile {
     pub pitch_error_deg: Option<f64>,
     /// True camera roll minus the mount's, degrees (default -0.3).
     pub roll_error_deg: Option<f64>,
+    /// True camera position minus the mount's, to the crawler's left, mm (default 0): a mount
+    /// measured with a tape is a millimetre or two off.
+    pub camera_offset_error_mm: Option<f64>,
+    /// Radius of the plate's rounded top edges, mm (default 0: a sharp cut edge; as-rolled
+    /// mill edges are rounded).
+    pub edge_radius_mm: Option<f64>,
+    /// Bow along the plate's length: its middle this far above the line between its ends, mm
+    /// (default 0; negative sags).
+    pub bow_mm: Option<f64>,
     /// Right motor faster than left, percent (default 1).
     pub motor_mismatch_percent: Option<f64>,
     /// Standard deviation of wheel slip per tick, percent (default 0.5).

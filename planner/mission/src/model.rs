@@ -73,6 +73,12 @@ pub struct Simulation {
     pub pitch_error: Real,
     /// True roll minus nominal, radians.
     pub roll_error: Real,
+    /// True camera position minus nominal, to the crawler's left, m.
+    pub camera_offset_error: Real,
+    /// Radius of the plate's rounded top edges, m.
+    pub edge_radius: Real,
+    /// Bow along the plate's length, m.
+    pub bow: Real,
     /// Right motor faster than left, fraction.
     pub motor_mismatch: Real,
     /// Wheel slip standard deviation, fraction.

@@ -626,6 +626,27 @@ fn simulation(f: file::SimulationFile, plate: &Plate, c: &mut Checker<'_>) -> Si
         (5.0, true),
         "degrees",
     );
+    let offset = c.within(
+        "simulation.camera_offset_error_mm",
+        f.camera_offset_error_mm.unwrap_or(0.0),
+        (-50.0, true),
+        (50.0, true),
+        "mm",
+    );
+    let radius = c.within(
+        "simulation.edge_radius_mm",
+        f.edge_radius_mm.unwrap_or(0.0),
+        (0.0, true),
+        (plate.thickness * 1000.0, true),
+        "mm (at most the plate's thickness)",
+    );
+    let bow = c.within(
+        "simulation.bow_mm",
+        f.bow_mm.unwrap_or(0.0),
+        (-100.0, true),
+        (100.0, true),
+        "mm",
+    );
     let mismatch = c.within(
         "simulation.motor_mismatch_percent",
         f.motor_mismatch_percent.unwrap_or(1.0),
@@ -686,6 +707,9 @@ fn simulation(f: file::SimulationFile, plate: &Plate, c: &mut Checker<'_>) -> Si
         profile,
         pitch_error: pitch.to_radians(),
         roll_error: roll.to_radians(),
+        camera_offset_error: mm(offset),
+        edge_radius: mm(radius),
+        bow: mm(bow),
         motor_mismatch: mismatch / 100.0,
         slip: slip / 100.0,
         thickness_variation: mm(variation),

@@ -28,11 +28,7 @@ fn bench(c: &mut Criterion) {
         pitch: 30f64.to_radians(),
         roll: 0.0,
     };
-    let scene = Scene {
-        length: 2.0,
-        width: 1.0,
-        thickness: 0.012,
-    };
+    let scene = Scene::flat(2.0, 1.0, 0.012);
     let p = profile::by_name("steel-240lux").unwrap();
     for k in [Intrinsics::D435_848X480, D435_1280X720] {
         let shot = Shot {

@@ -29,8 +29,12 @@ pub struct Config {
     pub segment_mm: f64,
     /// Parallel edge: number of segments (100).
     pub segments: usize,
-    /// Parallel edge: section width outward, mm (5).
+    /// Parallel edge (paper mode): section width outward, mm (Table 3: 0.05 m; the text's
+    /// "5 mm" cannot be meant, since its loop over ten sections must reach an edge 200 mm
+    /// away).
     pub section_mm: f64,
+    /// Parallel edge (paper mode): sections outward (the algorithm's n = 1:10).
+    pub sections: usize,
     /// Parallel edge: how far out to search when there is no previous estimate, mm.
     pub lateral_range_mm: f64,
     /// Robust mode: half-width of the search band around the predicted edge, mm.
@@ -67,7 +71,8 @@ impl Default for Config {
             raster_start_mm: 270.0,
             segment_mm: 6.0,
             segments: 100,
-            section_mm: 5.0,
+            section_mm: 50.0,
+            sections: 10,
             lateral_range_mm: 1500.0,
             search_mm: 120.0,
             perpendicular_start_mm: -100.0,
@@ -131,11 +136,12 @@ impl Config {
             }
         }
         if self.segments == 0
+            || self.sections < 2
             || self.perpendicular_segments == 0
             || self.min_edge_points < 2
             || self.min_ahead_points < 2
         {
-            return Err("segments, perpendicular_segments must be at least 1 and min_edge_points, min_ahead_points at least 2".into());
+            return Err("segments, perpendicular_segments must be at least 1, sections at least 2 and min_edge_points, min_ahead_points at least 2".into());
         }
         Ok(())
     }

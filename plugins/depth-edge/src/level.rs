@@ -365,11 +365,7 @@ mod tests {
 
     #[test]
     fn levelling_recovers_a_known_pitch_and_roll() {
-        let scene = Scene {
-            length: 3.0,
-            width: 3.0,
-            thickness: 0.012,
-        };
+        let scene = Scene::flat(3.0, 3.0, 0.012);
         let k = Intrinsics::D435_848X480;
         let mut samples = Vec::new();
         let mut data = Vec::new();
@@ -403,11 +399,7 @@ mod tests {
     #[test]
     fn the_floor_is_not_taken_for_the_plate() {
         // Crawler 150 mm from the edge looking across it: much of the lower image is floor.
-        let scene = Scene {
-            length: 3.0,
-            width: 1.0,
-            thickness: 0.012,
-        };
+        let scene = Scene::flat(3.0, 1.0, 0.012);
         let k = Intrinsics::D435_848X480;
         let shot = Shot {
             pose: Pose2::new(1.0, 0.15, -0.5),

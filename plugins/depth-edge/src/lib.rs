@@ -289,7 +289,7 @@ impl DepthEdge {
                     segment: cfg.segment_mm / 1000.0,
                     segments: cfg.segments,
                     section: cfg.section_mm / 1000.0,
-                    sections: (cfg.lateral_range_mm / cfg.section_mm).ceil() as usize,
+                    sections: cfg.sections,
                     side,
                 };
                 let e = self

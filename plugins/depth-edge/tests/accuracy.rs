@@ -114,11 +114,7 @@ fn robust_beats_the_papers_raster_on_the_same_frames() {
 #[test]
 fn a_frame_with_no_plate_is_refused() {
     // The crawler set down beyond the plate: the camera sees floor only.
-    let scene = Scene {
-        length: 0.05,
-        width: 0.05,
-        thickness: 0.012,
-    };
+    let scene = Scene::flat(0.05, 0.05, 0.012);
     let shot = Shot {
         pose: Pose2::new(3.0, 3.0, 0.0),
         mount: nominal_mount(),

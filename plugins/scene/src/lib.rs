@@ -7,15 +7,18 @@
 //! and sets the noise. [`Renderer::render`] ray-casts every pixel. [`truth`] gives the exact
 //! quantities a localizer should report.
 
+pub mod field;
 pub mod profile;
 pub mod protocol;
+pub mod render;
 pub mod rng;
 
-pub use profile::{PROFILES, Profile};
+pub use profile::{PROFILES, Profile, Stereo};
+pub use render::Renderer;
 pub use protocol::{Placement, paper_plate, placements, reference_mount};
 pub use rng::Rng;
 
-use planner_sdk::math::{Point2, Point3, Real, Vector3};
+use planner_sdk::math::{Point2, Point3, Real};
 use planner_sdk::{CameraMount, EdgeSide, Intrinsics, PlateEdge, Pose2, Travel};
 
 /// D435 stereo baseline, m.
@@ -30,22 +33,26 @@ pub struct Scene {
     pub width: Real,
     /// Plate thickness, m.
     pub thickness: Real,
+    /// Radius of the rounded top edges (as-rolled mill edges), m; 0 for a sharp cut edge.
+    pub edge_radius: Real,
+    /// Bow along the length: the middle of the plate top this far above the straight line
+    /// between its ends, m (negative: sagging). EN 10029 limits the flatness deviation per
+    /// measuring length; a plate lying on the floor shows part of it.
+    pub bow: Real,
 }
 
 impl Scene {
-    /// Distance from `p` to the nearest plate edge (negative outside), m.
-    fn edge_distance(&self, p: Point2) -> Real {
-        let inside = (p.x).min(self.length - p.x).min(p.y).min(self.width - p.y);
-        if inside >= 0.0 {
-            inside
-        } else {
-            // Outside: the larger of the two axis distances (exact along an edge, within √2 of
-            // exact near a corner, which is all the mixed-pixel test asks).
-            let dx = (-p.x).max(p.x - self.length).max(0.0);
-            let dy = (-p.y).max(p.y - self.width).max(0.0);
-            -dx.max(dy)
+    /// A flat plate with sharp edges.
+    pub fn flat(length: Real, width: Real, thickness: Real) -> Scene {
+        Scene {
+            length,
+            width,
+            thickness,
+            edge_radius: 0.0,
+            bow: 0.0,
         }
     }
+
 }
 
 /// Where the crawler and its camera are for one frame.
@@ -101,131 +108,6 @@ pub fn truth(scene: &Scene, pose: &Pose2, edge: PlateEdge, travel: Travel) -> Tr
     }
 }
 
-/// What one pixel's ray does in the crawler frame, cached while the mount stays the same.
-#[derive(Debug, Clone, Copy)]
-struct PixelRay {
-    /// Where it meets the plate-top plane (crawler frame x, y), m.
-    hit: [f32; 2],
-    /// Optical depth at the plate top, m; 0 for rays at or above the horizon.
-    z_top: f32,
-    /// How grazing the incidence on the plate is, 0 (steep) to 1 (beyond 70°).
-    graze: f32,
-}
-
-/// Size of the noise tables (a power of two; 64 Ki entries stay in cache).
-const TABLE: usize = 1 << 16;
-
-/// Ray-casts depth frames.
-#[derive(Debug, Clone)]
-pub struct Renderer {
-    rng: Rng,
-    rays: Vec<PixelRay>,
-    key: Option<(CameraMount, Intrinsics)>,
-    normals: Vec<f32>,
-    uniforms: Vec<u64>,
-}
-
-impl Renderer {
-    /// A renderer whose noise is drawn from `seed`.
-    ///
-    /// Per-pixel noise comes from two tables drawn once from the seed (normal deviates, and
-    /// 64-bit words of four 16-bit uniforms), read from a fresh random offset on every row: a
-    /// frame has hundreds of thousands of pixels and the simulator renders ten a second.
-    pub fn new(seed: u64) -> Self {
-        let mut rng = Rng::new(seed);
-        let normals = (0..TABLE).map(|_| rng.normal() as f32).collect();
-        let uniforms = (0..TABLE).map(|_| rng.next_u64()).collect();
-        Renderer {
-            rng,
-            rays: Vec::new(),
-            key: None,
-            normals,
-            uniforms,
-        }
-    }
-
-    /// Casts every pixel's ray once for this camera; the crawler's pose only moves the hits.
-    fn cache_rays(&mut self, shot: &Shot) {
-        let key = (shot.mount, shot.intrinsics);
-        if self.key == Some(key) {
-            return;
-        }
-        let k = &shot.intrinsics;
-        let r = shot.mount.optical_to_crawler();
-        let c = shot.mount.position;
-        self.rays.clear();
-        for v in 0..k.height {
-            for u in 0..k.width {
-                let d =
-                    r * Vector3::new((u as Real - k.ppx) / k.fx, (v as Real - k.ppy) / k.fy, 1.0);
-                let z_top = if d.z < -1e-9 { -c.z / d.z } else { 0.0 };
-                self.rays.push(PixelRay {
-                    hit: [(c.x + d.x * z_top) as f32, (c.y + d.y * z_top) as f32],
-                    z_top: z_top as f32,
-                    graze: profile::grazing((-d.z / d.norm()).clamp(0.0, 1.0)) as f32,
-                });
-            }
-        }
-        self.key = Some(key);
-    }
-
-    /// Renders one frame into `out` (resized to width × height): Z16 values in depth units.
-    pub fn render(&mut self, scene: &Scene, shot: &Shot, profile: &Profile, out: &mut Vec<u16>) {
-        self.cache_rays(shot);
-        let k = &shot.intrinsics;
-        let w = k.width as usize;
-        out.clear();
-        out.resize(w * k.height as usize, 0);
-        let sigma_k = profile.subpixel / (k.fx * BASELINE);
-        let inv_scale = 1.0 / k.depth_scale;
-        let floor_ratio = (shot.mount.position.z + scene.thickness) / shot.mount.position.z;
-        let footprint_k = 1.5 / k.fx;
-        let (sin, cos) = shot.pose.heading.sin_cos();
-        let (px, py) = (shot.pose.x, shot.pose.y);
-        let mask = TABLE - 1;
-        for (rays, out_row) in self.rays.chunks(w).zip(out.chunks_mut(w)) {
-            let off_n = self.rng.next_u64() as usize;
-            let off_u = self.rng.next_u64() as usize;
-            for (u, (ray, px_out)) in rays.iter().zip(out_row.iter_mut()).enumerate() {
-                if ray.z_top <= 0.0 {
-                    continue; // at or above the horizon: nothing within range
-                }
-                let (hx, hy) = (ray.hit[0] as Real, ray.hit[1] as Real);
-                let on_plate = Point2::new(px + cos * hx - sin * hy, py + sin * hx + cos * hy);
-                let edge_dist = scene.edge_distance(on_plate);
-                let s_top = ray.z_top as Real;
-                let s_floor = s_top * floor_ratio;
-                let mut z = if edge_dist >= 0.0 { s_top } else { s_floor };
-                let bits = self.uniforms[(off_u + u) & mask];
-                let unit = |shift: u32| ((bits >> shift) & 0xFFFF) as Real * (1.0 / 65536.0);
-                // Mixed pixels where the footprint straddles an edge.
-                if edge_dist.abs() < s_top * footprint_k && unit(0) < profile.flying {
-                    z = s_top + (s_floor - s_top) * unit(48);
-                }
-                let graze = ray.graze as Real;
-                if unit(16) < profile.dropout + profile.grazing_dropout * graze {
-                    continue;
-                }
-                if unit(32) < profile.specular * (0.25 + 0.75 * graze) {
-                    // A reflection of something elsewhere: a confident, wrong depth.
-                    z *= 0.6 + 1.9 * unit(48);
-                }
-                z += self.normals[(off_n + u) & mask] as Real * sigma_k * z * z;
-                if !(z > 0.0 && z <= profile.max_range) {
-                    continue;
-                }
-                // z > 0 here, so adding a half and truncating rounds to nearest.
-                *px_out = (z * inv_scale + 0.5).min(u16::MAX as Real) as u16;
-            }
-        }
-    }
-
-    /// Renders with no noise, dropout, mixed pixels or quantisation beyond the depth unit.
-    pub fn render_exact(scene: &Scene, shot: &Shot, out: &mut Vec<u16>) {
-        Renderer::new(0).render(scene, shot, &Profile::EXACT, out);
-    }
-}
-
 /// The true mount perturbed by pitch and roll errors, radians.
 pub fn tilted(mount: &CameraMount, pitch_error: Real, roll_error: Real) -> CameraMount {
     CameraMount {
@@ -243,6 +125,7 @@ pub fn to_plate(pose: &Pose2, p: Point3) -> Point2 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use planner_sdk::math::Vector3;
 
     fn shot() -> Shot {
         Shot {
@@ -259,11 +142,7 @@ mod tests {
 
     #[test]
     fn exact_frame_has_plate_and_floor_depths_where_the_geometry_says() {
-        let scene = Scene {
-            length: 2.0,
-            width: 1.0,
-            thickness: 0.012,
-        };
+        let scene = Scene::flat(2.0, 1.0, 0.012);
         let mut out = Vec::new();
         Renderer::render_exact(&scene, &shot(), &mut out);
         let k = Intrinsics::D435_848X480;
@@ -282,11 +161,7 @@ mod tests {
 
     #[test]
     fn truth_follows_conventions() {
-        let scene = Scene {
-            length: 2.0,
-            width: 1.0,
-            thickness: 0.012,
-        };
+        let scene = Scene::flat(2.0, 1.0, 0.012);
         let t = truth(
             &scene,
             &Pose2::new(0.6, 0.2, 0.01),
@@ -311,11 +186,7 @@ mod tests {
 
     #[test]
     fn noise_grows_with_the_square_of_depth() {
-        let scene = Scene {
-            length: 4.0,
-            width: 4.0,
-            thickness: 0.012,
-        };
+        let scene = Scene::flat(4.0, 4.0, 0.012);
         let s = Shot {
             pose: Pose2::new(1.0, 2.0, 0.0),
             ..shot()

@@ -17,11 +17,7 @@ pub fn reference_mount() -> CameraMount {
 
 /// The paper's plate: 2 × 1 m, 12 mm.
 pub fn paper_plate() -> Scene {
-    Scene {
-        length: 2.0,
-        width: 1.0,
-        thickness: 0.012,
-    }
+    Scene::flat(2.0, 1.0, 0.012)
 }
 
 /// One placement: where the crawler and camera truly are, and what should be reported.

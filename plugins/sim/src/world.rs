@@ -85,6 +85,12 @@ pub struct WorldConfig {
     pub pitch_error: Real,
     /// True mount roll minus nominal, radians.
     pub roll_error: Real,
+    /// True camera position minus nominal, to the crawler's left, m.
+    pub camera_offset_error: Real,
+    /// Radius of the plate's rounded top edges, m.
+    pub edge_radius: Real,
+    /// Bow along the plate's length, m.
+    pub bow: Real,
     /// Depth stream.
     pub intrinsics: Intrinsics,
     /// Depth noise profile.
@@ -128,6 +134,9 @@ impl WorldConfig {
             },
             pitch_error: 0.0,
             roll_error: 0.0,
+            camera_offset_error: 0.0,
+            edge_radius: 0.0,
+            bow: 0.0,
             intrinsics: Intrinsics::D435_848X480,
             profile: Profile::EXACT,
             blank_frames_after: None,
@@ -152,9 +161,9 @@ impl World {
     pub fn new(cfg: WorldConfig) -> Self {
         World {
             scene: Scene {
-                length: cfg.length,
-                width: cfg.width,
-                thickness: cfg.thickness,
+                edge_radius: cfg.edge_radius,
+                bow: cfg.bow,
+                ..Scene::flat(cfg.length, cfg.width, cfg.thickness)
             },
             pose: cfg.start,
             time: 0.0,
@@ -232,11 +241,12 @@ impl World {
             out.resize(k.width as usize * k.height as usize, 0);
             return;
         }
-        let mount = CameraMount {
+        let mut mount = CameraMount {
             pitch: self.cfg.mount.pitch + self.cfg.pitch_error,
             roll: self.cfg.mount.roll + self.cfg.roll_error,
             ..self.cfg.mount
         };
+        mount.position.y += self.cfg.camera_offset_error;
         let shot = Shot {
             pose: self.pose,
             mount,

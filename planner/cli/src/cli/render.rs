@@ -72,11 +72,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             "the static protocol places the crawler 1400 mm from the edge ahead and 200 mm from the side: the plate must be at least 1600 × 500 mm"
         );
     }
-    let scene = Scene {
-        length: a.length_mm / 1000.0,
-        width: a.width_mm / 1000.0,
-        thickness: a.thickness_mm / 1000.0,
-    };
+    let scene = Scene::flat(a.length_mm / 1000.0, a.width_mm / 1000.0, a.thickness_mm / 1000.0);
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("cannot create {}", a.out.display()))?;
     let k = Intrinsics::D435_848X480;

@@ -1,0 +1,43 @@
+//! One 848×480 depth frame of the paper's static placement, per profile family: the cost a
+//! simulated run pays ten times a second of mission time.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use planner_scene::{Renderer, paper_plate, placements, profile, reference_mount};
+use planner_sdk::{EdgeSide, Intrinsics};
+use std::hint::black_box;
+
+fn render(c: &mut Criterion) {
+    let scene = paper_plate();
+    let shots = placements(
+        &scene,
+        &reference_mount(),
+        Intrinsics::D435_848X480,
+        EdgeSide::Right,
+        1,
+        8,
+    );
+    for name in ["steel-240lux", "steel-240lux-per-pixel", "exact"] {
+        let p = if name == "exact" {
+            planner_scene::Profile::EXACT
+        } else {
+            profile::by_name(name).expect("known profile")
+        };
+        let mut r = Renderer::new(3);
+        let mut out = Vec::new();
+        let mut i = 0;
+        c.bench_function(&format!("render 848x480 {name}"), |b| {
+            b.iter(|| {
+                // The same mount, a new pose each frame, as a moving crawler's camera sees.
+                let s = &shots[i % shots.len()];
+                let mut shot = s.shot;
+                shot.mount = reference_mount();
+                r.render(&scene, &shot, &p, &mut out);
+                i += 1;
+                black_box(&out);
+            })
+        });
+    }
+}
+
+criterion_group!(benches, render);
+criterion_main!(benches);

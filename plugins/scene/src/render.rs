@@ -1,0 +1,647 @@
+//! The renderer: every pixel's ray cast onto the plate or the floor, then the camera's error
+//! laid on top (see [`crate::profile`] for what each profile models).
+//!
+//! Built for speed, since a simulated run renders ten frames a second of mission time. One pass
+//! per row does almost everything: within a row a pixel's ray direction is linear in its
+//! column, so the ray, its hit on the plate or floor, the correlated error (a precomputed field
+//! read at a fresh offset per frame), the dropout and the quantisation are a few arithmetic
+//! operations per pixel in a loop the compiler vectorises, streaming nothing but the output, a
+//! label byte and the field. The steps where the plate ends are then found by comparing whole
+//! rows, and only the few pixels about them are touched again (bleeding, occlusion, mixed
+//! pixels). Every buffer is reused: no allocation per frame once warm.
+
+use crate::field::{self, FIELD_ROWS, FIELD_WIDTH, HOLE_CELL, HOLE_CELLS};
+use crate::profile::Profile;
+use crate::{BASELINE, Rng, Scene, Shot};
+use planner_sdk::math::{Point2, Rotation3, Vector3};
+use std::sync::Arc;
+
+/// Size of the per-pixel white-noise tables (a power of two, longer than any image row).
+const TABLE: usize = 1 << 16;
+
+/// Labels of a pixel: floor (or nothing) and plate top (bled pixels count as plate).
+const FLOOR: u8 = 0;
+const PLATE: u8 = 1;
+
+/// cos 50° and cos 70°: the grazing ramp of [`crate::profile::grazing`].
+const COS_50: f32 = 0.642_787_6;
+const COS_70: f32 = 0.342_020_14;
+
+/// Ray-casts depth frames.
+#[derive(Debug, Clone)]
+pub struct Renderer {
+    rng: Rng,
+    /// Column numbers as f32 (the row loop's only per-column input besides the tables).
+    cols: Vec<f32>,
+    /// Per frame: the label of each pixel.
+    label: Vec<u8>,
+    /// Per row: each pixel's cell of the hole mask and its exact depth.
+    cells: Vec<u32>,
+    zs: Vec<f32>,
+    /// Per frame: each row's offsets into the white-noise tables.
+    offsets: Vec<(u32, u32)>,
+    /// Per frame: how far the near surface bleeds along each row and down each column.
+    reach_rows: Vec<usize>,
+    reach_cols: Vec<usize>,
+    /// Per frame: the vertical steps (pixel index, +1 plate above / −1 plate below).
+    steps: Vec<(u32, i8)>,
+    normals: Vec<f32>,
+    uniforms: Vec<u32>,
+    field: Option<(f64, Arc<Vec<f32>>)>,
+    holes: Option<((f64, f64), Arc<Vec<u8>>)>,
+    hole_offset: (i32, i32),
+}
+
+/// Everything a frame's pixels share, in the f32 the row loop uses.
+#[derive(Clone, Copy)]
+struct Frame {
+    /// Camera centre and the ray of pixel (0, 0) with its steps per column and per row, all
+    /// turned into the plate frame (optical z = 1, so a hit's ray parameter is its optical
+    /// depth); `cz` is the camera's height over the plate top.
+    c: [f32; 2],
+    cz: f32,
+    r0: [f32; 3],
+    ru: [f32; 3],
+    rv: [f32; 3],
+    length: f32,
+    width: f32,
+    /// Bow: the plate top below the crawler's tangent plane by q·(X − X₀)²; the floor below it
+    /// by d0 + d1·(X − X₀).
+    q: f32,
+    x0: f32,
+    d0: f32,
+    d1: f32,
+    radius: f32,
+    inv_cz: f32,
+    /// Error: σ = sigma_k·Z², split into correlated (a) and white (b) parts.
+    sigma_k: f32,
+    a: f32,
+    b: f32,
+    /// Dropout at normal incidence and its grazing increase.
+    dropout: f32,
+    grazing: f32,
+    max: f32,
+    inv_scale: f32,
+    /// f·B where the image's left band is invalid (0 without occlusion).
+    left_band: f32,
+    /// Whether the surface has holes, and where their mask lies on the plate, cells.
+    holes: bool,
+    hole_offset: (i32, i32),
+    /// Column offset into the correlated field.
+    field_x: usize,
+    field_y: usize,
+}
+
+/// One pixel's geometry.
+#[derive(Clone, Copy)]
+struct Hit {
+    /// Optical depth of the plate top (as if the plate went on) and of the floor; 0 when the ray
+    /// does not go down.
+    plate_plane: f32,
+    floor: f32,
+    /// The plate top with the edge rounding, and whether the ray lands on the plate.
+    plate: f32,
+    on: bool,
+    x: f32,
+    y: f32,
+}
+
+/// The lesser of two values, without `f32::min`'s NaN handling (one instruction); a NaN
+/// `a` yields `b`.
+#[inline(always)]
+fn min(a: f32, b: f32) -> f32 {
+    if a < b { a } else { b }
+}
+
+/// The greater of two values, as [`min`].
+#[inline(always)]
+fn max(a: f32, b: f32) -> f32 {
+    if a > b { a } else { b }
+}
+
+impl Frame {
+    #[inline(always)]
+    fn ray(&self, u: f32, v: f32) -> [f32; 3] {
+        [
+            self.r0[0] + u * self.ru[0] + v * self.rv[0],
+            self.r0[1] + u * self.ru[1] + v * self.rv[1],
+            self.r0[2] + u * self.ru[2] + v * self.rv[2],
+        ]
+    }
+
+    #[inline(always)]
+    fn hit(&self, d: [f32; 3]) -> Hit {
+        self.hit_with::<true>(d)
+    }
+
+    /// [`Frame::hit`], without the edge rounding when `ROUND` is false (a sharp plate).
+    #[inline(always)]
+    fn hit_with<const ROUND: bool>(&self, d: [f32; 3]) -> Hit {
+        let down = d[2] < -1e-6;
+        let zt = if down { -self.cz / d[2] } else { 0.0 };
+        let x = self.c[0] + d[0] * zt;
+        let y = self.c[1] + d[1] * zt;
+        let inside = min(min(x, self.length - x), min(y, self.width - y));
+        let drop = if ROUND {
+            // The rounded edge: the top falls by r − √(r² − (r − d)²) within r of the edge.
+            let r = self.radius;
+            let t = r - min(max(inside, 0.0), r);
+            r - max(r * r - t * t, 0.0).sqrt()
+        } else {
+            0.0
+        };
+        let dx = x - self.x0;
+        let bow = self.q * dx * dx;
+        Hit {
+            plate_plane: zt * (1.0 + bow * self.inv_cz),
+            plate: zt * (1.0 + (drop + bow) * self.inv_cz),
+            floor: zt * (1.0 + (self.d0 + self.d1 * dx) * self.inv_cz),
+            on: (inside >= 0.0) & down,
+            x,
+            y,
+        }
+    }
+
+    /// How grazing the ray's incidence on the plate is, 0 (below 50°) to 1 (beyond 70°).
+    #[inline(always)]
+    fn graze(&self, d: [f32; 3]) -> f32 {
+        let cos = -d[2] / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let t = min(max((COS_50 - cos) * (1.0 / (COS_50 - COS_70)), 0.0), 1.0);
+        t * t * (3.0 - 2.0 * t)
+    }
+
+    /// The reported value for exact depth `z` with unit errors `c` (correlated) and `n` (white)
+    /// at column `u`: 0 when out of range or in the image's left band.
+    #[inline(always)]
+    fn quantise(&self, z: f32, c: f32, n: f32, u: f32) -> u16 {
+        let zn = z + (self.a * c + self.b * n) * self.sigma_k * z * z;
+        let keep = (z > 0.0) & (zn > 0.0) & (zn <= self.max) & (u * zn >= self.left_band);
+        let q = max(min(zn * self.inv_scale + 0.5, 65535.0), 0.0);
+        // SAFETY: `min` and `max` never return NaN here (a NaN input yields the bound), so `q` is
+        // finite and within [0, 65535]: exactly representable in an i32. The unchecked
+        // conversion is what lets the row loop vectorise (the checked `as` does not).
+        let q = unsafe { q.to_int_unchecked::<i32>() } as u16;
+        if keep { q } else { 0 }
+    }
+}
+
+/// A row's inputs besides the frame's constants.
+struct Row<'a> {
+    v: f32,
+    cols: &'a [f32],
+    bits: &'a [u32],
+    corr: &'a [f32],
+    white: &'a [f32],
+    /// Dropout probability along the row: c0 + c1·u + c2·u².
+    dropout: [f32; 3],
+}
+
+/// The row pass's two loops: geometry (label, hit, exact depth), then error, dropout and
+/// quantisation. Written once and compiled twice, for any x86-64 and for AVX2 (twice the
+/// lanes), chosen when the row is rendered.
+#[inline(always)]
+fn row_kernel(
+    f: &Frame,
+    r: &Row<'_>,
+    label: &mut [u8],
+    cells: &mut [u32],
+    zs: &mut [f32],
+    out: &mut [u16],
+) {
+    let w = r.cols.len();
+    let (cols, bits, corr, white) = (&r.cols[..w], &r.bits[..w], &r.corr[..w], &r.white[..w]);
+    let (label, cells, zs) = (&mut label[..w], &mut cells[..w], &mut zs[..w]);
+    let out = &mut out[..w];
+    match (f.radius > 0.0, f.holes) {
+        (true, true) => geometry_row::<true, true>(f, r.v, cols, label, cells, zs),
+        (true, false) => geometry_row::<true, false>(f, r.v, cols, label, cells, zs),
+        (false, true) => geometry_row::<false, true>(f, r.v, cols, label, cells, zs),
+        (false, false) => geometry_row::<false, false>(f, r.v, cols, label, cells, zs),
+    }
+    let [c0, c1, c2] = r.dropout;
+    let unit = 1.0 / 65536.0;
+    for u in 0..w {
+        let uf = cols[u];
+        let u1 = (bits[u] & 0xFFFF) as i32 as f32 * unit;
+        let kept = u1 >= c0 + uf * (c1 + uf * c2);
+        let q = f.quantise(zs[u], corr[u], white[u], uf);
+        out[u] = if kept { q } else { 0 };
+    }
+}
+
+/// [`row_kernel`] for CPUs with AVX2.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn row_avx2(
+    f: &Frame,
+    r: &Row<'_>,
+    label: &mut [u8],
+    cells: &mut [u32],
+    zs: &mut [f32],
+    out: &mut [u16],
+) {
+    row_kernel(f, r, label, cells, zs, out)
+}
+
+/// The geometry of one row: label, hit and exact depth of every pixel.
+#[inline(always)]
+fn geometry_row<const ROUND: bool, const HOLES: bool>(
+    f: &Frame,
+    v: f32,
+    cols: &[f32],
+    label: &mut [u8],
+    cells: &mut [u32],
+    zs: &mut [f32],
+) {
+    let w = cols.len();
+    let (label, cells, zs) = (&mut label[..w], &mut cells[..w], &mut zs[..w]);
+    let (ox, oy) = f.hole_offset;
+    let m = HOLE_CELLS as i32 - 1;
+    let inv = 1.0 / HOLE_CELL as f32;
+    let cell = |x: f32| {
+        let c = max(min(x * inv, 1e6), -1e6);
+        // SAFETY: `c` is finite and within ±10⁶ (a NaN yields a bound): it fits an i32.
+        unsafe { c.to_int_unchecked::<i32>() }
+    };
+    for u in 0..w {
+        let hit = f.hit_with::<ROUND>(f.ray(cols[u], v));
+        zs[u] = if hit.on { hit.plate } else { hit.floor };
+        label[u] = hit.on as u8;
+        // The hit's cell of the hole mask, as the bit index the holes pass reads.
+        if HOLES {
+            cells[u] = (((cell(hit.y) + oy) & m) * HOLE_CELLS as i32 + ((cell(hit.x) + ox) & m)) as u32;
+        }
+    }
+}
+
+impl Renderer {
+    /// A renderer whose noise is drawn from `seed`.
+    pub fn new(seed: u64) -> Self {
+        let mut rng = Rng::new(seed);
+        let normals = (0..TABLE).map(|_| rng.normal() as f32).collect();
+        let uniforms = (0..TABLE).map(|_| rng.next_u64() as u32).collect();
+        let hole_offset = (
+            (rng.next_u64() % HOLE_CELLS as u64) as i32,
+            (rng.next_u64() % HOLE_CELLS as u64) as i32,
+        );
+        Renderer {
+            rng,
+            cols: Vec::new(),
+            label: Vec::new(),
+            cells: Vec::new(),
+            zs: Vec::new(),
+            offsets: Vec::new(),
+            steps: Vec::new(),
+            reach_rows: Vec::new(),
+            reach_cols: Vec::new(),
+            normals,
+            uniforms,
+            field: None,
+            holes: None,
+            hole_offset,
+        }
+    }
+
+    fn fields(&mut self, p: &Profile) {
+        let s = p.stereo;
+        if s.white < 1.0 && self.field.as_ref().is_none_or(|f| f.0 != s.correlation_px) {
+            self.field = Some((s.correlation_px, field::correlated(s.correlation_px)));
+        }
+        let hk = (s.hole_fraction, s.hole_size);
+        if s.hole_fraction > 0.0 && self.holes.as_ref().is_none_or(|h| h.0 != hk) {
+            self.holes = Some((hk, field::holes(s.hole_fraction, s.hole_size)));
+        }
+    }
+
+    /// True with probability `p`.
+    fn chance(&mut self, p: f64) -> bool {
+        self.rng.uniform() < p
+    }
+
+    /// An integer whose mean is `x` (the fraction dithered).
+    fn dither(&mut self, x: f64) -> usize {
+        let f = x.floor();
+        f as usize + usize::from(self.chance(x - f))
+    }
+
+    /// `n` bleeding reaches, one a row (or column): the mean fattening plus its jitter, an
+    /// AR(1) sequence correlated over the profile's correlation length, each dithered to whole
+    /// pixels.
+    fn reaches(&mut self, s: &crate::Stereo, n: usize, out: &mut Vec<usize>) {
+        out.clear();
+        let rho = (-1.0 / s.correlation_px.max(1e-3)).exp();
+        let innovation = (1.0 - rho * rho).sqrt();
+        let mut xi = self.rng.normal();
+        for _ in 0..n {
+            let k = (s.fattening_px + s.fattening_jitter_px * xi).max(0.0);
+            let r = self.dither(k);
+            out.push(r);
+            if s.fattening_jitter_px > 0.0 {
+                xi = rho * xi + innovation * self.rng.normal();
+            }
+        }
+    }
+
+    fn frame(&mut self, scene: &Scene, shot: &Shot, profile: &Profile) -> Frame {
+        let k = &shot.intrinsics;
+        // Rays turned from the optical frame into the crawler frame, then about the crawler's
+        // heading into the plate frame (the plate's Z is up in both).
+        let heading = Rotation3::from_axis_angle(&Vector3::z_axis(), shot.pose.heading);
+        let rot = heading * shot.mount.optical_to_crawler();
+        let r0 = rot * Vector3::new(-k.ppx / k.fx, -k.ppy / k.fy, 1.0);
+        let ru = rot * Vector3::new(1.0 / k.fx, 0.0, 0.0);
+        let rv = rot * Vector3::new(0.0, 1.0 / k.fy, 0.0);
+        let c = shot.mount.position;
+        let cp = shot.pose.to_plate(Point2::new(c.x, c.y));
+        let f3 = |v: Vector3| [v.x as f32, v.y as f32, v.z as f32];
+        // Bow along the length: the plate top 4·b·X(L − X)/L² above the straight line between
+        // its ends, seen from the crawler's tangent plane at X₀ (the floor then tilts by the
+        // slope there).
+        let (l, x0) = (scene.length, shot.pose.x);
+        let q = 4.0 * scene.bow / (l * l);
+        let s = profile.stereo;
+        let fb = (k.fx * BASELINE) as f32;
+        let w = k.width as usize;
+        Frame {
+            c: [cp.x as f32, cp.y as f32],
+            cz: c.z as f32,
+            r0: f3(r0),
+            ru: f3(ru),
+            rv: f3(rv),
+            length: scene.length as f32,
+            width: scene.width as f32,
+            q: q as f32,
+            x0: x0 as f32,
+            d0: (scene.thickness + q * x0 * (l - x0)) as f32,
+            d1: (q * (l - 2.0 * x0)) as f32,
+            radius: scene.edge_radius as f32,
+            inv_cz: (1.0 / c.z) as f32,
+            sigma_k: (profile.subpixel / (k.fx * BASELINE)) as f32,
+            a: if self.field.is_some() && s.white < 1.0 {
+                (1.0 - s.white).max(0.0).sqrt() as f32
+            } else {
+                0.0
+            },
+            b: s.white.clamp(0.0, 1.0).sqrt() as f32,
+            dropout: profile.dropout as f32,
+            grazing: profile.grazing_dropout as f32,
+            max: profile.max_range as f32,
+            inv_scale: (1.0 / k.depth_scale) as f32,
+            left_band: if s.occlusion { fb } else { 0.0 },
+            holes: self.holes.is_some() && s.hole_fraction > 0.0,
+            hole_offset: self.hole_offset,
+            field_x: self.rng.next_u64() as usize % (FIELD_WIDTH - w.min(FIELD_WIDTH - 1)),
+            field_y: self.rng.next_u64() as usize,
+        }
+    }
+
+    /// The correlated field's value at (u, v) of this frame (0 without one).
+    fn correlated(&self, f: &Frame, u: usize, v: usize) -> f32 {
+        match &self.field {
+            Some((_, g)) => g[((f.field_y + v) & (FIELD_ROWS - 1)) * FIELD_WIDTH + f.field_x + u],
+            None => 0.0,
+        }
+    }
+
+    /// Re-renders pixel (u, v) at exact depth `z`, with the same error the row pass gave it.
+    fn repaint(&self, f: &Frame, out: &mut [u16], w: usize, u: usize, v: usize, z: f32) {
+        let n = self.normals[self.offsets[v].0 as usize + u];
+        out[v * w + u] = f.quantise(z, self.correlated(f, u, v), n, u as f32);
+    }
+
+    /// Renders one frame into `out` (resized to width × height): Z16 values in depth units.
+    pub fn render(&mut self, scene: &Scene, shot: &Shot, profile: &Profile, out: &mut Vec<u16>) {
+        self.fields(profile);
+        let k = shot.intrinsics;
+        let (w, h) = (k.width as usize, k.height as usize);
+        assert!(w < TABLE && w < FIELD_WIDTH, "image rows of {w} pixels are too long");
+        // Every pixel is written by its row pass: no clearing.
+        out.resize(w * h, 0);
+        self.label.resize(w * h, FLOOR);
+        if self.cols.len() != w {
+            self.cols = (0..w).map(|u| u as f32).collect();
+            self.cells.resize(w, 0);
+            self.zs.resize(w, 0.0);
+        }
+        let f = self.frame(scene, shot, profile);
+        self.offsets.clear();
+        for _ in 0..h {
+            let a = (self.rng.next_u64() % (TABLE - w) as u64) as u32;
+            let b = (self.rng.next_u64() % (TABLE - w) as u64) as u32;
+            self.offsets.push((a, b));
+        }
+        for v in 0..h {
+            self.row(&f, profile, v, w, &mut out[v * w..(v + 1) * w]);
+        }
+        let mut reach = std::mem::take(&mut self.reach_rows);
+        self.reaches(&profile.stereo, h, &mut reach);
+        self.reach_rows = reach;
+        let mut reach = std::mem::take(&mut self.reach_cols);
+        self.reaches(&profile.stereo, w, &mut reach);
+        self.reach_cols = reach;
+        self.steps_along_rows(&f, profile, out, w, h);
+        self.steps_down_columns(&f, profile, out, w, h);
+    }
+
+    /// The row pass: geometry, error, dropout and quantisation of row `v`.
+    #[inline(never)]
+    fn row(&mut self, f: &Frame, profile: &Profile, v: usize, w: usize, out: &mut [u16]) {
+        let (on, ou) = self.offsets[v];
+        let white = &self.normals[on as usize..on as usize + w];
+        let bits = &self.uniforms[ou as usize..ou as usize + w];
+        let corr: &[f32] = match &self.field {
+            Some((_, g)) => {
+                let r = ((f.field_y + v) & (FIELD_ROWS - 1)) * FIELD_WIDTH + f.field_x;
+                &g[r..r + w]
+            }
+            // Unused (a = 0): any slice of the right length.
+            None => white,
+        };
+        let cols = &self.cols[..w];
+        let label = &mut self.label[v * w..(v + 1) * w];
+        let (cells, zs) = (&mut self.cells[..w], &mut self.zs[..w]);
+        let out = &mut out[..w];
+        let vf = v as f32;
+        // The dropout's grazing term varies slowly along a row: a quadratic through its values
+        // at both ends and the middle stands for it.
+        let end = (w - 1) as f32;
+        let g = |u: f32| f.dropout + f.grazing * f.graze(f.ray(u, vf));
+        let (g0, g1, g2) = (g(0.0), g(0.5 * end), g(end));
+        let dropout = [
+            g0,
+            (4.0 * g1 - 3.0 * g0 - g2) / end.max(1.0),
+            (2.0 * (g0 + g2) - 4.0 * g1) / (end * end).max(1.0),
+        ];
+        let row = Row {
+            v: vf,
+            cols,
+            bits,
+            corr,
+            white,
+            dropout,
+        };
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has just been found to have AVX2.
+            unsafe { row_avx2(f, &row, label, cells, zs, out) };
+        } else {
+            row_kernel(f, &row, label, cells, zs, out);
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        row_kernel(f, &row, label, cells, zs, out);
+        if let Some((_, mask)) = self.holes.as_ref().filter(|_| f.holes) {
+            // Blobs of the plate surface that return no depth, fixed to the plate (the row
+            // loop gave each pixel its cell). A blob spans many pixels: a look-up serves four.
+            let mask = &mask[..HOLE_CELLS * HOLE_CELLS / 8];
+            let cells = &self.cells[..w];
+            for u in (0..w).step_by(4) {
+                let c = cells[u] as usize;
+                if mask[c >> 3] >> (c & 7) & 1 != 0 {
+                    for i in u..(u + 4).min(w) {
+                        if label[i] == PLATE {
+                            out[i] = 0;
+                        }
+                    }
+                }
+            }
+        }
+        if profile.specular > 0.0 {
+            // A reflection of something elsewhere: a confident, wrong depth.
+            for (u, o) in out.iter_mut().enumerate() {
+                let g = f.graze(f.ray(u as f32, vf)) as f64;
+                if *o > 0 && self.rng.uniform() < profile.specular * (0.25 + 0.75 * g) {
+                    let scale = 0.6 + 1.9 * self.rng.uniform();
+                    *o = (*o as f64 * scale).min(u16::MAX as f64) as u16;
+                }
+            }
+        }
+    }
+
+    /// Along each row: where the plate ends, bleed it outward by the fattening (or, on the
+    /// side the right imager cannot see, leave a band with no depth), and mixed pixels.
+    fn steps_along_rows(&mut self, f: &Frame, p: &Profile, out: &mut [u16], w: usize, h: usize) {
+        let s = p.stereo;
+        if s.fattening_px <= 0.0 && !s.occlusion && p.flying <= 0.0 {
+            return;
+        }
+        let fb = f.left_band.max((BASELINE * 0.0) as f32);
+        let mut found: [(usize, bool); 16] = [(0, false); 16];
+        for v in 0..h {
+            let row = v * w;
+            let mut n = 0;
+            {
+                let lab = &self.label[row..row + w];
+                let mut u = 0;
+                while u + 1 < w && n < found.len() {
+                    let end = (u + 32).min(w - 1);
+                    if lab[u..end] != lab[u + 1..end + 1] {
+                        for j in u..end {
+                            if lab[j] != lab[j + 1] && n < found.len() {
+                                found[n] = (j, lab[j] == PLATE);
+                                n += 1;
+                            }
+                        }
+                    }
+                    u = end;
+                }
+            }
+            let reach = self.reach_rows[v];
+            let vf = v as f32;
+            for &(j, plate_left) in &found[..n] {
+                let (near, far, dir): (usize, isize, isize) = if plate_left {
+                    (j, j as isize + 1, 1)
+                } else {
+                    (j + 1, j as isize, -1)
+                };
+                let hn = f.hit(f.ray(near as f32, vf));
+                let hf = f.hit(f.ray(far as f32, vf));
+                if p.flying > 0.0 {
+                    for (i, hit) in [(near, hn), (far as usize, hf)] {
+                        if self.chance(p.flying) {
+                            let t = self.rng.uniform() as f32;
+                            let z = hit.plate + (hit.floor - hit.plate) * t;
+                            self.repaint(f, out, w, i, v, z);
+                        }
+                    }
+                }
+                if !plate_left && s.occlusion && fb > 0.0 {
+                    // Left of a nearer surface the right imager sees the nearer one: no match
+                    // over the disparity difference, f·B·(1/Z_near − 1/Z_far) pixels.
+                    let band = fb * (1.0 / hn.plate - 1.0 / hf.floor);
+                    let band = self.dither(band.max(0.0) as f64);
+                    for m in 0..band as isize {
+                        let i = far - m;
+                        if i < 0 || self.label[row + i as usize] != FLOOR {
+                            break;
+                        }
+                        out[row + i as usize] = 0;
+                    }
+                    continue;
+                }
+                let mut i = far;
+                for _ in 0..reach {
+                    if i < 0 || i as usize >= w || self.label[row + i as usize] != FLOOR {
+                        break;
+                    }
+                    let hit = f.hit(f.ray(i as f32, vf));
+                    self.repaint(f, out, w, i as usize, v, hit.plate_plane);
+                    self.label[row + i as usize] = PLATE;
+                    i += dir;
+                }
+            }
+        }
+    }
+
+    /// Down each column: the same bleeding across the steps between rows (found on the rows'
+    /// result, so the two together bleed over a square window, as a matching window does).
+    fn steps_down_columns(&mut self, f: &Frame, p: &Profile, out: &mut [u16], w: usize, h: usize) {
+        let fattening = p.stereo.fattening_px;
+        if fattening <= 0.0 {
+            return;
+        }
+        self.steps.clear();
+        for v in 0..h.saturating_sub(1) {
+            let (a, b) = (v * w, (v + 1) * w);
+            let mut u = 0;
+            while u < w {
+                let end = (u + 32).min(w);
+                if self.label[a + u..a + end] != self.label[b + u..b + end] {
+                    for j in u..end {
+                        let (up, down) = (self.label[a + j], self.label[b + j]);
+                        if up != down {
+                            if up == PLATE {
+                                self.steps.push(((b + j) as u32, 1));
+                            } else {
+                                self.steps.push(((a + j) as u32, -1));
+                            }
+                        }
+                    }
+                }
+                u = end;
+            }
+        }
+        let steps = std::mem::take(&mut self.steps);
+        for &(start, dir) in &steps {
+            let (u, mut v) = (start as usize % w, (start as usize / w) as isize);
+            let reach = self.reach_cols[u];
+            for _ in 0..reach {
+                if v < 0 || v as usize >= h || self.label[v as usize * w + u] != FLOOR {
+                    break;
+                }
+                let hit = f.hit(f.ray(u as f32, v as f32));
+                self.repaint(f, out, w, u, v as usize, hit.plate_plane);
+                self.label[v as usize * w + u] = PLATE;
+                v += dir as isize;
+            }
+        }
+        self.steps = steps;
+    }
+
+    /// Renders with no noise, dropout, bleeding or quantisation beyond the depth unit.
+    pub fn render_exact(scene: &Scene, shot: &Shot, out: &mut Vec<u16>) {
+        Renderer::new(0).render(scene, shot, &Profile::EXACT, out);
+    }
+}
