@@ -64,7 +64,12 @@ pub fn static_protocol(profile: &Profile, mode: Mode, seed: u64) -> StaticRow {
 }
 
 /// The static protocol with the localizer's settings `cfg` on `scene`.
-pub fn static_protocol_with(profile: &Profile, cfg: &Config, scene: &Scene, seed: u64) -> StaticRow {
+pub fn static_protocol_with(
+    profile: &Profile,
+    cfg: &Config,
+    scene: &Scene,
+    seed: u64,
+) -> StaticRow {
     let scene = *scene;
     let mount = reference_mount();
     let k = Intrinsics::D435_848X480;

@@ -6,6 +6,7 @@ use crate::check::Checker;
 use crate::error::{Diagnostic, Diagnostics, MissionError};
 use crate::file::IntrinsicsFile;
 use crate::{resolve, yaml};
+use planner_depth_edge::EdgeBleed;
 use planner_sdk::math::Point3;
 use planner_sdk::{CameraMount, Intrinsics};
 use serde::{Deserialize, Serialize};
@@ -36,6 +37,8 @@ pub struct MountMetres {
 struct CameraYaml {
     intrinsics: IntrinsicsFile,
     mount: MountMetres,
+    #[serde(default)]
+    edge_bleed: Option<EdgeBleed>,
 }
 
 /// A checked camera file.
@@ -45,6 +48,9 @@ pub struct CameraFile {
     pub intrinsics: Intrinsics,
     /// The nominal mount.
     pub mount: CameraMount,
+    /// How far this camera sees a plate reach beyond its edges, as `planner calibrate`
+    /// measured it (none: not calibrated).
+    pub edge_bleed: Option<EdgeBleed>,
 }
 
 /// Reads and checks a camera file.
@@ -90,10 +96,16 @@ pub fn load(path: &Path) -> Result<CameraFile, MissionError> {
         (90.0, true),
         "degrees",
     );
+    if let Some(b) = &raw.edge_bleed
+        && let Err(message) = b.check()
+    {
+        c.fail("edge_bleed", None, message);
+    }
     if !c.is_clean() {
         return Err(MissionError::Invalid(diagnostics(c.finish())));
     }
     Ok(CameraFile {
+        edge_bleed: raw.edge_bleed,
         intrinsics,
         mount: CameraMount {
             position: Point3::new(m.x, m.y, m.z),
@@ -104,9 +116,9 @@ pub fn load(path: &Path) -> Result<CameraFile, MissionError> {
     })
 }
 
-/// The camera file's text for `intrinsics` and `mount`.
-pub fn to_yaml(intrinsics: &Intrinsics, mount: &CameraMount) -> String {
-    format!(
+/// The camera file's text for `intrinsics` and `mount`, and the bleed when it was measured.
+pub fn to_yaml(intrinsics: &Intrinsics, mount: &CameraMount, bleed: Option<&EdgeBleed>) -> String {
+    let mut text = format!(
         "intrinsics: {{width: {}, height: {}, fx: {}, fy: {}, ppx: {}, ppy: {}, depth_scale: {}}}\n\
          mount: {{x: {}, y: {}, z: {}, pitch_deg: {}, roll_deg: {}, yaw_deg: {}}}   # metres, degrees\n",
         intrinsics.width,
@@ -122,5 +134,20 @@ pub fn to_yaml(intrinsics: &Intrinsics, mount: &CameraMount) -> String {
         (mount.pitch.to_degrees() * 1e6).round() / 1e6,
         (mount.roll.to_degrees() * 1e6).round() / 1e6,
         (mount.yaw.to_degrees() * 1e6).round() / 1e6,
-    )
+    );
+    if let Some(b) = bleed {
+        let side = |s: &planner_depth_edge::Bleed| {
+            format!(
+                "{{along_rows_px: {:.3}, along_columns_px: {:.3}, uncertainty_px: {:.3}, frames: {}}}",
+                s.along_rows_px, s.along_columns_px, s.uncertainty_px, s.frames
+            )
+        };
+        text.push_str(&format!(
+            "# How far this camera sees a plate reach beyond its edges (planner calibrate), px.\n\
+             edge_bleed:\n  right: {}\n  left: {}\n",
+            side(&b.right),
+            side(&b.left)
+        ));
+    }
+    text
 }

@@ -480,6 +480,9 @@ pub struct CameraFile {
     /// Furthest depth the localizer trusts, mm (default 2000, where the D435 depth error stays
     /// within 35 mm).
     pub max_range_mm: Option<f64>,
+    /// How far this camera sees a plate reach beyond its edges, px, as `planner calibrate`
+    /// measured it (its `edge_bleed` block); the depth-edge localizer takes it off.
+    pub edge_bleed: Option<planner_depth_edge::EdgeBleed>,
 }
 
 /// Pinhole intrinsics in the RealSense SDK's shape.

@@ -277,6 +277,8 @@ pub struct Camera {
     pub mount: CameraMount,
     /// Furthest trusted depth, m.
     pub max_range: Real,
+    /// How far the camera sees a plate reach beyond its edges (`planner calibrate`).
+    pub edge_bleed: planner_depth_edge::EdgeBleed,
 }
 
 impl Camera {

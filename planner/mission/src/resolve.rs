@@ -15,7 +15,8 @@ pub fn resolve(raw: &MissionFile, stem: &str, c: &mut Checker<'_>) -> Option<Mis
     let crawler = crawler(raw.crawler.clone().unwrap_or_default(), c);
     let probe = probe(raw.probe.clone().unwrap_or_default(), &plate, c);
     let pattern = pattern(&raw.pattern, &plate, &probe, c);
-    let localization = localization(raw.localization.clone().unwrap_or_default(), c);
+    let mut localization = localization(raw.localization.clone().unwrap_or_default(), c);
+    bleed_into_localizer(&crawler.camera, &mut localization.plugin);
     let drive = plugin_ref(raw.drive.clone().unwrap_or_default(), "drive", "sim", c);
     check_can_drive(&drive, c);
     check_depth_edge(&localization.plugin, c);
@@ -270,8 +271,20 @@ fn crawler(f: file::CrawlerFile, c: &mut Checker<'_>) -> Crawler {
                 roll: roll.to_radians(),
             },
             max_range: mm(max_range),
+            edge_bleed: edge_bleed(cam.edge_bleed, c),
         },
     }
+}
+
+fn edge_bleed(
+    b: Option<planner_depth_edge::EdgeBleed>,
+    c: &mut Checker<'_>,
+) -> planner_depth_edge::EdgeBleed {
+    let b = b.unwrap_or_default();
+    if let Err(message) = b.check() {
+        c.fail("crawler.camera.edge_bleed", None, message);
+    }
+    b
 }
 
 /// Checks intrinsics in the RealSense shape; `at` is the field path of the block.
@@ -463,6 +476,22 @@ fn check_can_drive(drive: &PluginRef, c: &mut Checker<'_>) {
             }
             _ => c.fail("drive.config", None, e),
         }
+    }
+}
+
+/// The camera's measured edge bleed is a setting of the built-in localizer: handed to it unless
+/// the mission's `localization.config` gives its own.
+fn bleed_into_localizer(camera: &Camera, localizer: &mut PluginRef) {
+    if localizer.plugin != planner_depth_edge::NAME || camera.edge_bleed == Default::default() {
+        return;
+    }
+    let bleed = serde_json::to_value(camera.edge_bleed).unwrap_or_default();
+    match &mut localizer.config {
+        serde_json::Value::Object(map) => {
+            map.entry("edge_bleed").or_insert(bleed);
+        }
+        v @ serde_json::Value::Null => *v = serde_json::json!({ "edge_bleed": bleed }),
+        _ => {}
     }
 }
 

@@ -62,6 +62,9 @@ pub struct Config {
     pub max_missing_fraction: f64,
     /// Least fraction of edge points that must agree with the line.
     pub min_inlier_fraction: f64,
+    /// How far the camera sees the plate reach beyond its edges (robust mode takes it off):
+    /// measured once with `planner calibrate`, usually given in the camera file.
+    pub edge_bleed: crate::EdgeBleed,
 }
 
 impl Default for Config {
@@ -86,6 +89,7 @@ impl Default for Config {
             max_line_residual_mm: 3.0,
             max_missing_fraction: 0.3,
             min_inlier_fraction: 0.6,
+            edge_bleed: crate::EdgeBleed::default(),
         }
     }
 }
@@ -143,6 +147,6 @@ impl Config {
         {
             return Err("segments, perpendicular_segments must be at least 1, sections at least 2 and min_edge_points, min_ahead_points at least 2".into());
         }
-        Ok(())
+        self.edge_bleed.check()
     }
 }

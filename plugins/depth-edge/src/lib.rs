@@ -12,12 +12,14 @@
 //! A frame the localizer cannot vouch for is refused with a short reason; refusing is always
 //! better than a wrong number.
 
+pub mod bleed;
 pub mod config;
 pub mod fit;
 pub mod level;
 pub mod paper;
 pub mod scan;
 
+pub use bleed::{Bleed, EdgeBleed};
 pub use config::{Config, Mode};
 
 use level::Levelled;
@@ -42,6 +44,13 @@ pub struct DepthEdge {
     cfg: Config,
     samples: Vec<(Point3, f64)>,
     points: Vec<(f64, f64, f64)>,
+    /// The edge points found, in the image: (u, v) with the scan's outward step.
+    image: Vec<(f64, f64)>,
+    /// The last frame's edge points in the image, kept for calibration: parallel, then ahead.
+    image_parallel: Vec<(f64, f64)>,
+    image_ahead: Vec<(f64, f64)>,
+    /// Outward steps of the last frame's scans (parallel along u, ahead along v).
+    steps_out: (f64, f64),
     /// The last parallel fit's edge points (crawler frame, plate surface).
     edge: Vec<Point3>,
     scratch: Vec<f64>,
@@ -61,6 +70,10 @@ impl DepthEdge {
             cfg,
             samples: Vec::with_capacity(8192),
             points: Vec::with_capacity(1024),
+            image: Vec::with_capacity(1024),
+            image_parallel: Vec::with_capacity(1024),
+            image_ahead: Vec::with_capacity(1024),
+            steps_out: (1.0, -1.0),
             edge: Vec::with_capacity(1024),
             scratch: Vec::with_capacity(1024),
             raster: paper::Raster::default(),
@@ -113,7 +126,8 @@ impl DepthEdge {
             });
         let search = cfg.search_mm / 1000.0;
         let mut seen = scan::Seen::default();
-        self.points.clear();
+        self.image.clear();
+        let mut outward = 1.0;
         for v in 0..lv.k.height as usize {
             let Some((pc, _)) = lv.on_plate(lv.k.ppx, v as f64) else {
                 continue;
@@ -141,7 +155,28 @@ impl DepthEdge {
             else {
                 continue;
             };
-            if let Some((p, z)) = scan::edge_point(lv, ue, ve)
+            outward = step as f64;
+            self.image.push((ue, ve));
+        }
+        self.image_parallel.clear();
+        self.image_parallel.extend_from_slice(&self.image);
+        self.steps_out.0 = outward;
+        // Take the camera's bleed off each point along its row: the boundary's image slope
+        // comes from a line through the points themselves (a straight edge on a plane images
+        // as a straight line).
+        let bleed = cfg.edge_bleed.for_sign(side);
+        let shift = if bleed.is_zero() {
+            0.0
+        } else {
+            self.points.clear();
+            self.points
+                .extend(self.image.iter().map(|&(u, v)| (v, u, 1.0)));
+            fit::robust_line(&self.points, 0.5, &mut self.scratch)
+                .map_or(0.0, |l| bleed.row_shift(l.b))
+        };
+        self.points.clear();
+        for &(ue, ve) in &self.image {
+            if let Some((p, z)) = scan::edge_point(lv, ue - outward * shift, ve)
                 && p.x >= x0
                 && p.x <= x1
                 && side * p.y > 0.0
@@ -162,6 +197,7 @@ impl DepthEdge {
         lv: &Levelled,
         frame: &DepthFrame<'_>,
         window: (f64, f64),
+        side: f64,
     ) -> Option<f64> {
         let cfg = &self.cfg;
         let y0 = cfg.perpendicular_start_mm / 1000.0;
@@ -184,12 +220,11 @@ impl DepthEdge {
         let n = (v_near - v_far).abs() as usize + 1;
         let step = if v_far <= v_near { -1 } else { 1 };
         let mut seen = scan::Seen::default();
-        self.points.clear();
-        let mut along_sum = 0.0;
+        self.image.clear();
         let mut u = u_lo.floor() as isize;
         while u as f64 <= u_hi {
             let start = (u, v_near.round() as isize);
-            if let Some((ue, ve)) = scan::step_scan(
+            if let Some(found) = scan::step_scan(
                 lv,
                 frame.data,
                 w,
@@ -198,7 +233,30 @@ impl DepthEdge {
                 n,
                 &mut seen,
                 &mut self.steps,
-            ) && let Some((p, z)) = scan::edge_point(lv, ue, ve)
+            ) {
+                self.image.push(found);
+            }
+            u += 2;
+        }
+        self.image_ahead.clear();
+        self.image_ahead.extend_from_slice(&self.image);
+        let outward = step as f64;
+        self.steps_out.1 = outward;
+        let bleed = cfg.edge_bleed.for_sign(side);
+        let shift = if bleed.is_zero() || self.image.len() < 2 {
+            0.0
+        } else {
+            self.points.clear();
+            self.points
+                .extend(self.image.iter().map(|&(u, v)| (u, v, 1.0)));
+            fit::robust_line(&self.points, 0.5, &mut self.scratch)
+                .map_or(0.0, |l| bleed.column_shift(l.b))
+        };
+        self.points.clear();
+        let mut along_sum = 0.0;
+        for &(ue, ve) in &self.image {
+            let ve = ve - outward * shift;
+            if let Some((p, z)) = scan::edge_point(lv, ue, ve)
                 && p.y >= y0
                 && p.y <= y1
                 && p.x >= window.0
@@ -210,7 +268,6 @@ impl DepthEdge {
                 along_sum += next;
                 self.points.push((p.y, p.x, 1.0 / (next * next)));
             }
-            u += 2;
         }
         if self.points.len() < cfg.min_ahead_points {
             return None;
@@ -369,7 +426,7 @@ impl DepthEdge {
             None => (0.2, far),
         };
         let perpendicular_distance = match cfg.mode {
-            Mode::Robust => self.ahead_robust(lv, frame, window),
+            Mode::Robust => self.ahead_robust(lv, frame, window, side),
             Mode::Paper => {
                 let (w, h) = (lv.k.width as usize, lv.k.height as usize);
                 let y0 = cfg.perpendicular_start_mm / 1000.0;
@@ -406,6 +463,97 @@ impl DepthEdge {
             skew,
             perpendicular_distance,
             quality,
+        })
+    }
+}
+
+/// Where a frame's edges truly are, as a tape measures them (`planner render`'s truth.jsonl).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EdgeTruth {
+    /// Distance to the followed edge, m.
+    pub parallel_distance: f64,
+    /// Heading relative to it, radians CCW.
+    pub skew: f64,
+    /// Distance to the edge ahead, m, when measured.
+    pub perpendicular_distance: Option<f64>,
+}
+
+/// The mean of the values within 5 px of their median (a stray point does not move it).
+fn trimmed_mean(v: &mut [f64]) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    let mid = v.len() / 2;
+    v.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
+    let median = v[mid];
+    let near: Vec<f64> = v
+        .iter()
+        .copied()
+        .filter(|r| (r - median).abs() <= 5.0)
+        .collect();
+    Some(near.iter().sum::<f64>() / near.len() as f64)
+}
+
+impl DepthEdge {
+    /// How far, outward and in pixels, the edges this frame shows lie from where `truth` puts
+    /// them, with no bleed taken off: what `planner calibrate` measures the camera's bleed
+    /// from. `None` when the frame gives no parallel edge.
+    pub fn bleed_residuals(
+        &mut self,
+        frame: &DepthFrame<'_>,
+        ctx: &LocalizationContext<'_>,
+        truth: &EdgeTruth,
+    ) -> Option<bleed::Residuals> {
+        let lv = level::level(
+            frame,
+            ctx.mount,
+            ctx.plate_thickness,
+            &self.cfg,
+            &mut self.samples,
+        )
+        .ok()?;
+        let kept = std::mem::take(&mut self.cfg.edge_bleed);
+        let mode = std::mem::replace(&mut self.cfg.mode, Mode::Robust);
+        let ctx = LocalizationContext {
+            previous: None,
+            ..*ctx
+        };
+        self.image_parallel.clear();
+        self.image_ahead.clear();
+        let _ = self.localize_levelled(&lv, frame, &ctx);
+        self.cfg.edge_bleed = kept;
+        self.cfg.mode = mode;
+        let side = ctx.edge_side.sign();
+        // The true edges in the levelled crawler frame, then in the image: two points each.
+        let b = -truth.skew.tan();
+        let a = side * truth.parallel_distance * (1.0 + b * b).sqrt();
+        let on = |x: f64, y: f64| lv.project(&Point3::new(x, y, lv.plate_z));
+        let (p1, p2) = (on(0.3, a + b * 0.3)?, on(1.0, a + b * 1.0)?);
+        let beta = (p2.0 - p1.0) / (p2.1 - p1.1);
+        let mut rows: Vec<f64> = self
+            .image_parallel
+            .iter()
+            .map(|&(u, v)| self.steps_out.0 * (u - (p1.0 + (v - p1.1) * beta)))
+            .collect();
+        let points = rows.len();
+        let along_row = trimmed_mean(&mut rows)?;
+        let along_column = truth.perpendicular_distance.and_then(|d| {
+            let n = (1.0 + b * b).sqrt();
+            let x = |y: f64| d * n - b * y;
+            let (q1, q2) = (on(x(-0.1), -0.1)?, on(x(0.1), 0.1)?);
+            let gamma = (q2.1 - q1.1) / (q2.0 - q1.0);
+            let mut cols: Vec<f64> = self
+                .image_ahead
+                .iter()
+                .map(|&(u, v)| self.steps_out.1 * (v - (q1.1 + (u - q1.0) * gamma)))
+                .collect();
+            Some((trimmed_mean(&mut cols)?, gamma))
+        });
+        Some(bleed::Residuals {
+            along_row,
+            beta,
+            points,
+            along_column,
         })
     }
 }

@@ -50,7 +50,9 @@ fn blur(grid: &mut [f32], w: usize, h: usize, sigma: f64) {
             *out = kernel
                 .iter()
                 .enumerate()
-                .map(|(k, g)| g * row[(x as isize + k as isize - r).rem_euclid(w as isize) as usize])
+                .map(|(k, g)| {
+                    g * row[(x as isize + k as isize - r).rem_euclid(w as isize) as usize]
+                })
                 .sum();
         }
         row.copy_from_slice(&line[..w]);
@@ -112,7 +114,13 @@ pub fn holes(fraction: f64, size: f64) -> Arc<Vec<u8>> {
         let (_, level, _) = sorted.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
         let level = *level;
         g.iter()
-            .map(|&v| if fraction > 0.0 && v > level { 1.0 } else { 0.0 })
+            .map(|&v| {
+                if fraction > 0.0 && v > level {
+                    1.0
+                } else {
+                    0.0
+                }
+            })
             .collect()
     });
     let mut bits = vec![0u8; HOLE_CELLS * HOLE_CELLS / 8];

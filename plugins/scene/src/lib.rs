@@ -14,8 +14,8 @@ pub mod render;
 pub mod rng;
 
 pub use profile::{PROFILES, Profile, Stereo};
-pub use render::Renderer;
 pub use protocol::{Placement, paper_plate, placements, reference_mount};
+pub use render::Renderer;
 pub use rng::Rng;
 
 use planner_sdk::math::{Point2, Point3, Real};
@@ -52,7 +52,6 @@ impl Scene {
             bow: 0.0,
         }
     }
-
 }
 
 /// Where the crawler and its camera are for one frame.

@@ -272,7 +272,8 @@ fn geometry_row<const ROUND: bool, const HOLES: bool>(
         label[u] = hit.on as u8;
         // The hit's cell of the hole mask, as the bit index the holes pass reads.
         if HOLES {
-            cells[u] = (((cell(hit.y) + oy) & m) * HOLE_CELLS as i32 + ((cell(hit.x) + ox) & m)) as u32;
+            cells[u] =
+                (((cell(hit.y) + oy) & m) * HOLE_CELLS as i32 + ((cell(hit.x) + ox) & m)) as u32;
         }
     }
 }
@@ -417,7 +418,10 @@ impl Renderer {
         self.fields(profile);
         let k = shot.intrinsics;
         let (w, h) = (k.width as usize, k.height as usize);
-        assert!(w < TABLE && w < FIELD_WIDTH, "image rows of {w} pixels are too long");
+        assert!(
+            w < TABLE && w < FIELD_WIDTH,
+            "image rows of {w} pixels are too long"
+        );
         // Every pixel is written by its row pass: no clearing.
         out.resize(w * h, 0);
         self.label.resize(w * h, FLOOR);

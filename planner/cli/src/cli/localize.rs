@@ -62,7 +62,7 @@ pub struct Args {
     frames: Vec<PathBuf>,
 }
 
-fn frame_list(inputs: &[PathBuf]) -> Result<Vec<PathBuf>> {
+pub(super) fn frame_list(inputs: &[PathBuf]) -> Result<Vec<PathBuf>> {
     let mut out = Vec::new();
     for p in inputs {
         if p.is_dir() {
@@ -92,7 +92,7 @@ fn quality(q: &EstimateQuality) -> Value {
     })
 }
 
-fn name_of(p: &Path) -> String {
+pub(super) fn name_of(p: &Path) -> String {
     p.file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| p.display().to_string())
@@ -129,14 +129,19 @@ pub fn run(a: Args) -> Result<ExitCode> {
             a.thickness_mm
         );
     }
-    let mut cfg = match &a.config {
-        None => Config::default(),
+    let (mut cfg, own_bleed) = match &a.config {
+        None => (Config::default(), false),
         Some(p) => {
             let value = super::read_settings(p)?;
-            Config::from_json(&value.to_string())
-                .map_err(|e| anyhow::anyhow!("{}: depth-edge config: {e}", p.display()))?
+            let cfg = Config::from_json(&value.to_string())
+                .map_err(|e| anyhow::anyhow!("{}: depth-edge config: {e}", p.display()))?;
+            (cfg, value.get("edge_bleed").is_some())
         }
     };
+    // The camera's measured bleed, unless the settings give their own.
+    if let (Some(b), false) = (camera.edge_bleed, own_bleed) {
+        cfg.edge_bleed = b;
+    }
     cfg.mode = match a.mode {
         ModeArg::Robust => Mode::Robust,
         ModeArg::Paper => Mode::Paper,

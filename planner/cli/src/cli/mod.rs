@@ -1,6 +1,7 @@
 //! Command-line parsing and dispatch; one module per subcommand. Errors are reported for
 //! people here, with anyhow; the library returns typed errors.
 
+mod calibrate;
 mod drive;
 mod eval;
 mod localize;
@@ -59,6 +60,9 @@ enum Command {
     Schema(schema::Args),
     /// Localize the crawler against the plate edges in depth frames (16-bit PNGs).
     Localize(localize::Args),
+    /// Measure how far the camera sees a plate reach beyond its edges, from frames of
+    /// placements measured with a tape, and write the camera file with it.
+    Calibrate(calibrate::Args),
     /// Re-evaluate a finished run against its requirement or another one.
     Report(report::Args),
     /// Print a run's report.html to an A4 PDF (with headless Chromium).
@@ -84,6 +88,7 @@ pub fn main() -> ExitCode {
         Command::Run(a) => run::run(a),
         Command::Schema(a) => schema::run(a),
         Command::Localize(a) => localize::run(a),
+        Command::Calibrate(a) => calibrate::run(a),
         Command::Render(a) => render::run(a),
         Command::Eval(a) => eval::run(a),
         Command::Plugins(a) => plugins::run(a),

@@ -72,7 +72,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
             "the static protocol places the crawler 1400 mm from the edge ahead and 200 mm from the side: the plate must be at least 1600 × 500 mm"
         );
     }
-    let scene = Scene::flat(a.length_mm / 1000.0, a.width_mm / 1000.0, a.thickness_mm / 1000.0);
+    let scene = Scene::flat(
+        a.length_mm / 1000.0,
+        a.width_mm / 1000.0,
+        a.thickness_mm / 1000.0,
+    );
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("cannot create {}", a.out.display()))?;
     let k = Intrinsics::D435_848X480;
@@ -81,7 +85,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
         Side::Left => EdgeSide::Left,
         Side::Right => EdgeSide::Right,
     };
-    std::fs::write(a.out.join("camera.yaml"), camera_file::to_yaml(&k, &mount))?;
+    std::fs::write(
+        a.out.join("camera.yaml"),
+        camera_file::to_yaml(&k, &mount, None),
+    )?;
     let truth_path = a.out.join("truth.jsonl");
     let mut truth = std::fs::File::create(&truth_path)
         .with_context(|| format!("cannot write {}", truth_path.display()))?;
