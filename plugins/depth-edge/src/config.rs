@@ -47,6 +47,12 @@ pub struct Config {
     pub perpendicular_segments: usize,
     /// Edge ahead: half-width of the window around the previous estimate, mm (100).
     pub perpendicular_range_mm: f64,
+    /// Edge ahead (robust mode): how far either side of the crawler's axis it is looked for,
+    /// mm (never closer than 30 mm to the followed edge).
+    pub ahead_half_width_mm: f64,
+    /// Edge ahead (robust mode): largest standard error of its distance, mm, beyond which it
+    /// is not reported.
+    pub max_ahead_error_mm: f64,
     /// Furthest depth trusted, mm.
     pub max_range_mm: f64,
     /// Largest plate tilt from the nominal mount accepted, degrees (the mount may be ±2° in
@@ -82,6 +88,8 @@ impl Default for Config {
             perpendicular_segment_mm: 2.0,
             perpendicular_segments: 100,
             perpendicular_range_mm: 100.0,
+            ahead_half_width_mm: 350.0,
+            max_ahead_error_mm: 4.0,
             max_range_mm: 2000.0,
             max_tilt_deg: 5.0,
             min_edge_points: 40,
@@ -116,6 +124,8 @@ impl Config {
             ("search_mm", self.search_mm),
             ("perpendicular_segment_mm", self.perpendicular_segment_mm),
             ("perpendicular_range_mm", self.perpendicular_range_mm),
+            ("ahead_half_width_mm", self.ahead_half_width_mm),
+            ("max_ahead_error_mm", self.max_ahead_error_mm),
             ("max_range_mm", self.max_range_mm),
             ("max_tilt_deg", self.max_tilt_deg),
             ("max_line_residual_mm", self.max_line_residual_mm),

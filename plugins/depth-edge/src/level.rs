@@ -1,13 +1,14 @@
 //! Per-frame levelling: fit the plate plane robustly (RANSAC on a sparse grid, then least
-//! squares), tell it from the floor one thickness lower by its distance from the camera, and
-//! correct the camera's real pitch and roll about the camera centre.
+//! squares with a bow term, since plates are bowed within their flatness tolerance), tell it
+//! from the floor one thickness lower by its distance from the camera, and correct the
+//! camera's real pitch and roll about the camera centre.
 //!
 //! The result, [`Levelled`], maps pixels into the levelled crawler frame, classifies them as
 //! plate, below the plate or other, and intersects pixel rays with the plate plane, which is
 //! what lets the robust mode place edges without the depth noise.
 
 use crate::config::Config;
-use planner_sdk::math::{Matrix3, Point3, Rotation3, Vector3};
+use planner_sdk::math::{Matrix3, Matrix4, Point3, Rotation3, Vector3, Vector4};
 use planner_sdk::{CameraMount, DepthFrame, Intrinsics};
 
 /// What a pixel shows.
@@ -30,8 +31,11 @@ pub struct Levelled {
     pub centre: Point3,
     /// Optical frame to levelled crawler frame.
     pub rotation: Matrix3,
-    /// Height of the plate top in the levelled frame, m (≈ 0).
+    /// Height of the plate top under the crawler in the levelled frame, m (≈ 0).
     pub plate_z: f64,
+    /// The plate's bow along the crawler's x: its top lies `curvature·x²` above the tangent
+    /// plane at the crawler, m⁻¹ (negative: it falls away ahead).
+    pub curvature: f64,
     /// The stream's intrinsics.
     pub k: Intrinsics,
     /// Plate thickness, m.
@@ -52,6 +56,12 @@ impl Levelled {
     /// Depth noise (1 σ) at depth `z`, m.
     pub fn sigma(&self, z: f64) -> f64 {
         planner_sdk::camera::depth_sigma(z, self.k.fx)
+    }
+
+    /// Height of the plate top at `x` ahead of the crawler, m.
+    #[inline]
+    pub fn surface_z(&self, x: f64) -> f64 {
+        self.plate_z + self.curvature * x * x
     }
 
     /// Half-width of the plate band at depth `z`: three sigma, at least 2 mm, and never more
@@ -77,15 +87,27 @@ impl Levelled {
         self.centre + self.ray(u, v) * z
     }
 
-    /// Where the ray of (u, v) meets the plate plane, or `None` if it does not go down.
+    /// Where the ray of (u, v) meets the plate top, or `None` if it does not go down.
     #[inline]
     pub fn on_plate(&self, u: f64, v: f64) -> Option<(Point3, f64)> {
         let d = self.ray(u, v);
         if d.z >= -1e-9 {
             return None;
         }
-        let s = (self.plate_z - self.centre.z) / d.z;
-        Some((self.centre + d * s, s))
+        let c = self.centre;
+        let mut s = (self.plate_z - c.z) / d.z;
+        if self.curvature != 0.0 {
+            // The bowed top: two Newton steps from the tangent plane's hit are plenty.
+            for _ in 0..2 {
+                let x = c.x + s * d.x;
+                let f = c.z + s * d.z - self.surface_z(x);
+                let df = d.z - 2.0 * self.curvature * x * d.x;
+                if df.abs() > 1e-9 {
+                    s -= f / df;
+                }
+            }
+        }
+        Some((c + d * s, s))
     }
 
     /// Pixel coordinates of a levelled crawler-frame point.
@@ -110,7 +132,7 @@ impl Levelled {
             return Class::Missing;
         }
         let d = self.ray(u, v);
-        let dz = self.centre.z + z * d.z - self.plate_z;
+        let dz = self.centre.z + z * d.z - self.surface_z(self.centre.x + z * d.x);
         if dz.abs() <= self.band(z) {
             Class::Plate
         } else if dz < -0.5 * self.thickness {
@@ -160,6 +182,7 @@ pub fn level(
         centre: c,
         rotation: nominal,
         plate_z: 0.0,
+        curvature: 0.0,
         k,
         thickness,
         residual: 0.0,
@@ -236,26 +259,44 @@ pub fn level(
             residual: None,
         });
     }
-    // Least squares z = a + b·x + c·y on the inliers.
-    let mut m = Matrix3::zeros();
-    let mut rhs = Vector3::zeros();
-    for (p, band) in samples.iter() {
-        if (nrm.dot(&p.coords) + off).abs() <= *band {
-            let row = Vector3::new(1.0, p.x, p.y);
-            m += row * row.transpose();
-            rhs += row * p.z;
+    // Least squares z = a + b·x + c·y + e·x² on the inliers, twice: the second time on the
+    // inliers of the first fit, which a bowed plate's far part rejoins.
+    let fit = |inlier: &dyn Fn(&Point3, f64) -> bool| {
+        let mut m = Matrix4::zeros();
+        let mut rhs = Vector4::zeros();
+        for (p, band) in samples.iter() {
+            if inlier(p, *band) {
+                let row = Vector4::new(1.0, p.x, p.y, p.x * p.x);
+                m += row * row.transpose();
+                rhs += row * p.z;
+            }
         }
-    }
-    let coef = m.lu().solve(&rhs).ok_or_else(|| LevelFailure {
-        reason: "plate plane is degenerate".into(),
-        residual: None,
-    })?;
+        m.lu().solve(&rhs)
+    };
+    let first = fit(&|p: &Point3, band: f64| (nrm.dot(&p.coords) + off).abs() <= band);
+    let coef4 = first
+        .and_then(|q| {
+            fit(&|p: &Point3, band: f64| {
+                (p.z - (q[0] + q[1] * p.x + q[2] * p.y + q[3] * p.x * p.x)).abs() <= band
+            })
+        })
+        .ok_or_else(|| LevelFailure {
+            reason: "plate plane is degenerate".into(),
+            residual: None,
+        })?;
+    // A bow beyond any flatness tolerance is not a bow: taken as the fit's noise.
+    let curvature = if coef4[3].abs() <= 0.05 {
+        coef4[3]
+    } else {
+        0.0
+    };
+    let coef = Vector3::new(coef4[0], coef4[1], coef4[2]);
     let norm = (1.0 + coef.y * coef.y + coef.z * coef.z).sqrt();
     let nrm = Vector3::new(-coef.y, -coef.z, 1.0) / norm;
     let mut off = -coef.x / norm;
     let (mut ss, mut cnt) = (0.0, 0usize);
     for (p, band) in samples.iter() {
-        let d = nrm.dot(&p.coords) + off;
+        let d = nrm.dot(&p.coords) + off - curvature * p.x * p.x * nrm.z;
         if d.abs() <= *band {
             ss += d * d;
             cnt += 1;
@@ -300,6 +341,7 @@ pub fn level(
     lv.pitch = pitch;
     lv.roll = roll;
     lv.plate_z = c.z - dist;
+    lv.curvature = curvature;
     lv.residual = residual;
     lv.tilt = tilt;
     Ok(lv)
@@ -326,6 +368,7 @@ mod tests {
             centre: m.position,
             rotation: *m.optical_to_crawler().matrix(),
             plate_z: 0.0,
+            curvature: 0.0,
             k,
             thickness: 0.012,
             residual: 0.0,

@@ -102,7 +102,7 @@ impl DepthEdge {
 
     /// Image row of the plate-plane point (x, y), clamped to the image.
     fn row(lv: &Levelled, x: f64, y: f64) -> Option<f64> {
-        lv.project(&Point3::new(x, y, lv.plate_z))
+        lv.project(&Point3::new(x, y, lv.surface_z(x)))
             .map(|(_, v)| v.clamp(0.0, lv.k.height as f64 - 1.0))
     }
 
@@ -198,10 +198,18 @@ impl DepthEdge {
         frame: &DepthFrame<'_>,
         window: (f64, f64),
         side: f64,
+        parallel_distance: f64,
     ) -> Option<f64> {
         let cfg = &self.cfg;
-        let y0 = cfg.perpendicular_start_mm / 1000.0;
-        let y1 = y0 + cfg.perpendicular_segments as f64 * cfg.perpendicular_segment_mm / 1000.0;
+        // Across as much of the edge ahead as the view gives, short of the followed edge: its
+        // steps are far apart at range, and their errors average out only over many columns.
+        let half = cfg.ahead_half_width_mm / 1000.0;
+        let near_edge = (parallel_distance - 0.03).max(0.0).min(half);
+        let (y0, y1) = if side > 0.0 {
+            (-half, near_edge)
+        } else {
+            (-near_edge, half)
+        };
         let w = lv.k.width as usize;
         let corners = [
             (window.0, y0),
@@ -276,8 +284,14 @@ impl DepthEdge {
         // rows, so the fit's scale and the residual allowed grow with that footprint.
         let footprint = along_sum / self.points.len() as f64;
         let f = fit::robust_line(&self.points, 0.3 * footprint, &mut self.scratch)?;
-        let max = (cfg.max_line_residual_mm / 1000.0).max(0.6 * footprint);
-        (f.inliers >= cfg.min_ahead_points && f.residual <= max).then(|| f.distance())
+        // Believed when the fit pins the distance: its standard error (neighbouring columns'
+        // errors are correlated, so half the inliers count) within the limit, and most columns
+        // agree with it.
+        let standard_error = f.residual / (f.inliers as f64 / 2.0).sqrt();
+        (f.inliers >= cfg.min_ahead_points
+            && 2 * f.inliers >= self.points.len()
+            && standard_error <= cfg.max_ahead_error_mm / 1000.0)
+            .then(|| f.distance())
     }
 
     fn localize_levelled(
@@ -426,7 +440,7 @@ impl DepthEdge {
             None => (0.2, far),
         };
         let perpendicular_distance = match cfg.mode {
-            Mode::Robust => self.ahead_robust(lv, frame, window, side),
+            Mode::Robust => self.ahead_robust(lv, frame, window, side, parallel_distance),
             Mode::Paper => {
                 let (w, h) = (lv.k.width as usize, lv.k.height as usize);
                 let y0 = cfg.perpendicular_start_mm / 1000.0;
@@ -527,7 +541,7 @@ impl DepthEdge {
         // The true edges in the levelled crawler frame, then in the image: two points each.
         let b = -truth.skew.tan();
         let a = side * truth.parallel_distance * (1.0 + b * b).sqrt();
-        let on = |x: f64, y: f64| lv.project(&Point3::new(x, y, lv.plate_z));
+        let on = |x: f64, y: f64| lv.project(&Point3::new(x, y, lv.surface_z(x)));
         let (p1, p2) = (on(0.3, a + b * 0.3)?, on(1.0, a + b * 1.0)?);
         let beta = (p2.0 - p1.0) / (p2.1 - p1.1);
         let mut rows: Vec<f64> = self

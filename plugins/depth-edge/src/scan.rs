@@ -154,7 +154,7 @@ pub fn step_scan(
             continue;
         }
         let d = lv.ray(u, v);
-        let dz = lv.centre.z + z * d.z - lv.plate_z;
+        let dz = lv.centre.z + z * d.z - lv.surface_z(lv.centre.x + z * d.x);
         // Clamp so that reflections and objects weigh no more than a wrong level would.
         buf.push((i as u32, dz.clamp(-1.5 * t, 0.5 * t)));
     }
@@ -181,7 +181,11 @@ pub fn step_scan(
     let mean = |s: &[(u32, f64)]| s.iter().map(|p| p.1).sum::<f64>() / s.len() as f64;
     let before = mean(&buf[k - near..k]);
     let after = mean(&buf[k..k + near]);
-    let tol = t / 3.0;
+    // The levels beside the step are means of a few samples whose errors are correlated over
+    // a couple of pixels: allowed to stray by what that noise does, never less than t/3.
+    let (u, v) = position(start, step, k as f64);
+    let z = lv.on_plate(u, v).map_or(1.0, |(_, s)| s);
+    let tol = (t / 3.0).max(2.0 * lv.sigma(z) / (near as f64 / 2.0).sqrt());
     if before.abs() > tol || (after + t).abs() > tol {
         return None;
     }

@@ -139,8 +139,15 @@ impl Frame {
     fn hit_with<const ROUND: bool>(&self, d: [f32; 3]) -> Hit {
         let down = d[2] < -1e-6;
         let zt = if down { -self.cz / d[2] } else { 0.0 };
-        let x = self.c[0] + d[0] * zt;
-        let y = self.c[1] + d[1] * zt;
+        let (tx, ty) = (self.c[0] + d[0] * zt, self.c[1] + d[1] * zt);
+        // The bowed top lies q·(X − X₀)² below the tangent plane: the ray meets it that much
+        // lower, so further along (by the share of the camera's height it falls), and it is
+        // there that it is on the plate or not.
+        let dx = tx - self.x0;
+        let bow = self.q * dx * dx;
+        let reach = 1.0 + bow * self.inv_cz;
+        let x = self.c[0] + (tx - self.c[0]) * reach;
+        let y = self.c[1] + (ty - self.c[1]) * reach;
         let inside = min(min(x, self.length - x), min(y, self.width - y));
         let drop = if ROUND {
             // The rounded edge: the top falls by r − √(r² − (r − d)²) within r of the edge.
@@ -150,8 +157,6 @@ impl Frame {
         } else {
             0.0
         };
-        let dx = x - self.x0;
-        let bow = self.q * dx * dx;
         Hit {
             plate_plane: zt * (1.0 + bow * self.inv_cz),
             plate: zt * (1.0 + (drop + bow) * self.inv_cz),
@@ -376,7 +381,8 @@ impl Renderer {
             width: scene.width as f32,
             q: q as f32,
             x0: x0 as f32,
-            d0: (scene.thickness + q * x0 * (l - x0)) as f32,
+            // A plate lies on its lowest points: its ends when bowed up, its middle when sagging.
+            d0: (scene.thickness + q * x0 * (l - x0) - scene.bow.min(0.0)) as f32,
             d1: (q * (l - 2.0 * x0)) as f32,
             radius: scene.edge_radius as f32,
             inv_cz: (1.0 / c.z) as f32,

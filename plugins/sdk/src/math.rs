@@ -14,6 +14,10 @@ pub type Point3 = nalgebra::Point3<Real>;
 pub type Vector3 = nalgebra::Vector3<Real>;
 /// A 3×3 matrix (rotations, covariances).
 pub type Matrix3 = nalgebra::Matrix3<Real>;
+/// 4×4 matrix (small least-squares systems).
+pub type Matrix4 = nalgebra::Matrix4<Real>;
+/// 4-vector.
+pub type Vector4 = nalgebra::Vector4<Real>;
 /// A rotation in 3-D.
 pub type Rotation3 = nalgebra::Rotation3<Real>;
 /// A rigid motion in the plane.

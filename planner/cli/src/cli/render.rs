@@ -22,10 +22,19 @@ pub struct Args {
     /// Folder to write `frame-NNN.png`, `camera.yaml` and `truth.jsonl` into.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
-    /// Noise profile (steel-2lux, steel-240lux, steel-886lux, steel-1708lux, paper-210lux,
-    /// aluminium-218lux, exact).
+    /// Noise profile: steel-2lux, steel-240lux, steel-886lux, steel-1708lux, paper-210lux,
+    /// aluminium-218lux (calibrated stereo models), their `-per-pixel` stress cases, or exact.
     #[arg(long, default_value = "steel-240lux")]
     profile: String,
+    /// The profile's edge fattening replaced by this many pixels.
+    #[arg(long, value_name = "PX")]
+    fattening_px: Option<f64>,
+    /// Radius of the plate's rounded top edges, mm.
+    #[arg(long, default_value_t = 0.0, value_name = "MM")]
+    edge_radius_mm: f64,
+    /// Bow of the plate along its length, mm.
+    #[arg(long, default_value_t = 0.0, value_name = "MM")]
+    bow_mm: f64,
     /// Number of placements.
     #[arg(long, default_value_t = 20)]
     count: usize,
@@ -58,6 +67,22 @@ pub fn run(a: Args) -> Result<ExitCode> {
             )
         })?
     };
+    let noise = match a.fattening_px {
+        Some(px) if !(px.is_finite() && (0.0..=8.0).contains(&px)) => {
+            bail!("--fattening-px {px}: must lie in [0, 8] pixels")
+        }
+        Some(px) => noise.with_fattening(px),
+        None => noise,
+    };
+    if !(a.edge_radius_mm.is_finite() && (0.0..=a.thickness_mm).contains(&a.edge_radius_mm)) {
+        bail!(
+            "--edge-radius-mm {}: must lie between 0 and the plate's thickness",
+            a.edge_radius_mm
+        );
+    }
+    if !(a.bow_mm.is_finite() && a.bow_mm.abs() <= 100.0) {
+        bail!("--bow-mm {}: must lie within ±100 mm", a.bow_mm);
+    }
     for (name, v) in [
         ("length", a.length_mm),
         ("width", a.width_mm),
@@ -72,11 +97,15 @@ pub fn run(a: Args) -> Result<ExitCode> {
             "the static protocol places the crawler 1400 mm from the edge ahead and 200 mm from the side: the plate must be at least 1600 × 500 mm"
         );
     }
-    let scene = Scene::flat(
-        a.length_mm / 1000.0,
-        a.width_mm / 1000.0,
-        a.thickness_mm / 1000.0,
-    );
+    let scene = Scene {
+        edge_radius: a.edge_radius_mm / 1000.0,
+        bow: a.bow_mm / 1000.0,
+        ..Scene::flat(
+            a.length_mm / 1000.0,
+            a.width_mm / 1000.0,
+            a.thickness_mm / 1000.0,
+        )
+    };
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("cannot create {}", a.out.display()))?;
     let k = Intrinsics::D435_848X480;
