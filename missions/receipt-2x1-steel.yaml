@@ -33,6 +33,11 @@ crawler:
     intrinsics: {width: 848, height: 480, fx: 426.0, fy: 426.0, ppx: 424.0, ppy: 240.0, depth_scale: 0.001}
     mount: {x_mm: 50, y_mm: 0, z_mm: 300, pitch_deg: 30, roll_deg: 0, yaw_deg: 0}
     max_range_mm: 2000
+    # How far this camera sees the plate reach beyond its edges, px: measured once with
+    # planner calibrate (docs/localization.md); these are the simulated reference D435's.
+    edge_bleed:
+      right: {along_rows_px: 1.379, along_columns_px: 1.037, uncertainty_px: 0.047, frames: 60}
+      left: {along_rows_px: 0.043, along_columns_px: 1.090, uncertainty_px: 0.035, frames: 60}
 
 localization:
   plugin: depth-edge

@@ -179,6 +179,7 @@ fn crawler(f: file::CrawlerFile, c: &mut Checker<'_>) -> Crawler {
         f.max_speed_mm_s.unwrap_or(100.0),
         "mm/s",
     );
+    let default_camera = f.camera.is_none();
     let cam = f.camera.unwrap_or_default();
     let intrinsics = match cam.intrinsics {
         None => Intrinsics::D435_848X480,
@@ -271,16 +272,23 @@ fn crawler(f: file::CrawlerFile, c: &mut Checker<'_>) -> Crawler {
                 roll: roll.to_radians(),
             },
             max_range: mm(max_range),
-            edge_bleed: edge_bleed(cam.edge_bleed, c),
+            edge_bleed: edge_bleed(cam.edge_bleed, default_camera, c),
         },
     }
 }
 
+/// The camera's bleed: the mission's, else (no camera given: the reference crawler's) the
+/// reference camera's calibration, else none.
 fn edge_bleed(
     b: Option<planner_depth_edge::EdgeBleed>,
+    default_camera: bool,
     c: &mut Checker<'_>,
 ) -> planner_depth_edge::EdgeBleed {
-    let b = b.unwrap_or_default();
+    let b = b.unwrap_or(if default_camera {
+        planner_depth_edge::bleed::REFERENCE
+    } else {
+        Default::default()
+    });
     if let Err(message) = b.check() {
         c.fail("crawler.camera.edge_bleed", None, message);
     }

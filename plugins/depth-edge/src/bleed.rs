@@ -64,6 +64,25 @@ impl Bleed {
     }
 }
 
+/// The simulated reference D435's bleed (the `steel-240lux` profile on the reference mount), as
+/// `planner calibrate` measured it on 60 rendered placements a side (`docs/localization.md`
+/// gives the commands): the reference crawler's camera calibration. A real camera is measured
+/// the same way and its figures go in its camera file or mission.
+pub const REFERENCE: EdgeBleed = EdgeBleed {
+    right: Bleed {
+        along_rows_px: 1.379,
+        along_columns_px: 1.037,
+        uncertainty_px: 0.047,
+        frames: 60,
+    },
+    left: Bleed {
+        along_rows_px: 0.043,
+        along_columns_px: 1.090,
+        uncertainty_px: 0.035,
+        frames: 60,
+    },
+};
+
 /// The bleed of each side of the image, as `planner calibrate` measures it.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]

@@ -492,8 +492,11 @@ pub struct EdgeTruth {
     pub perpendicular_distance: Option<f64>,
 }
 
-/// The mean of the values within 5 px of their median (a stray point does not move it).
-fn trimmed_mean(v: &mut [f64]) -> Option<f64> {
+/// The mean of the values within 5 px of their median (a stray point does not move it), of
+/// those within three times the largest plausible bleed (steps found elsewhere, another edge
+/// or an object, are no evidence of it).
+fn trimmed_mean(v: &mut Vec<f64>) -> Option<f64> {
+    v.retain(|r| r.abs() <= 3.0 * bleed::MAX_BLEED);
     if v.is_empty() {
         return None;
     }

@@ -1,8 +1,8 @@
 //! The robust mode's edge extraction: scans along image rows (parallel edge) and columns (edge
 //! ahead) from the plate outward, and finds where the plate ends with support on both sides:
 //! a run of plate pixels, then pixels clearly below the plate (the floor) with almost no plate
-//! among them. The edge is placed halfway between the last plate pixel and the first floor
-//! pixel, on the levelled plate plane, so the depth noise does not move it.
+//! among them. The edge is placed past the last plate pixel by half the mixed pixels before the
+//! floor, on the levelled plate plane, so the depth noise does not move it.
 
 use crate::level::{Class, Levelled};
 use planner_sdk::math::Point3;
@@ -103,8 +103,14 @@ pub fn scan(
                         }
                     }
                     if plate <= MAX_PLATE_AHEAD && floor >= MIN_FLOOR {
-                        let lp = last_plate? as f64;
-                        let t = 0.5 * (lp + first_floor as f64);
+                        // The edge lies past the last plate pixel by half the mixed pixels
+                        // between it and the floor; pixels with no depth there are the side of
+                        // the step the second imager could not see, not the step itself.
+                        let lp = last_plate?;
+                        let mixed = (lp + 1..first_floor)
+                            .filter(|&j| at(j).is_some_and(|p| p.2 == Class::Other))
+                            .count();
+                        let t = lp as f64 + 0.5 + 0.5 * mixed as f64;
                         return Some(position(start, step, t));
                     }
                 }
