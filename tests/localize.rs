@@ -1,5 +1,6 @@
-//! `planner render` then `planner localize --json` on the rendered frames: the output parses
-//! per CONVENTIONS and matches the truth; bad frames and bad camera files get clear messages.
+//! `planner render`, `planner calibrate` on one set of rendered placements and `planner localize
+//! --json` on another: the output parses per CONVENTIONS and matches the truth; bad frames, bad
+//! camera files and weak calibration evidence get clear messages.
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -36,12 +37,100 @@ fn lines(o: &Output) -> Vec<Value> {
         .collect()
 }
 
+/// Renders 20 placements on `side` (seed 5), calibrates the camera on them and returns the
+/// calibrated camera file's path.
+fn calibrated(side: &str) -> PathBuf {
+    let d = dir(&format!("cal-{side}"));
+    render(&d, &["--count", "20", "--seed", "5", "--edge", side]);
+    let out = d.join("calibrated.yaml");
+    let o = planner(&[
+        "calibrate",
+        "--camera",
+        d.join("camera.yaml").to_str().unwrap(),
+        "--thickness-mm",
+        "12",
+        "--edge",
+        side,
+        "--truth",
+        d.join("truth.jsonl").to_str().unwrap(),
+        d.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(said.contains(&format!("{side} edge, 20 frames")), "{said}");
+    out
+}
+
+#[test]
+fn calibration_refuses_weak_or_mismatched_evidence() {
+    let d = dir("cal-weak");
+    render(&d, &["--count", "3"]);
+    let cal = |truth: &Path, side: &str| {
+        planner(&[
+            "calibrate",
+            "--camera",
+            d.join("camera.yaml").to_str().unwrap(),
+            "--thickness-mm",
+            "12",
+            "--edge",
+            side,
+            "--truth",
+            truth.to_str().unwrap(),
+            d.to_str().unwrap(),
+            "--out",
+            d.join("out.yaml").to_str().unwrap(),
+        ])
+    };
+    let o = cal(&d.join("truth.jsonl"), "right");
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("only 3 frames gave an edge"), "{e}");
+    // A truth 60 mm off (another placement's tape reading) is named, not averaged in.
+    let d2 = dir("cal-off");
+    render(&d2, &["--count", "8"]);
+    let shifted: String = std::fs::read_to_string(d2.join("truth.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut v: Value = serde_json::from_str(l).unwrap();
+            let p = v["parallel_distance_mm"].as_f64().unwrap();
+            v["parallel_distance_mm"] = (p + 60.0).into();
+            v.to_string() + "\n"
+        })
+        .collect();
+    let bad = d2.join("bad.jsonl");
+    std::fs::write(&bad, shifted).unwrap();
+    let o = planner(&[
+        "calibrate",
+        "--camera",
+        d2.join("camera.yaml").to_str().unwrap(),
+        "--thickness-mm",
+        "12",
+        "--edge",
+        "right",
+        "--truth",
+        bad.to_str().unwrap(),
+        d2.to_str().unwrap(),
+        "--out",
+        d2.join("out.yaml").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("calibration refused"), "{e}");
+    assert!(
+        !d2.join("out.yaml").exists(),
+        "nothing written on a refusal"
+    );
+}
+
 #[test]
 fn json_lines_match_the_rendered_truth() {
     for (side, extra) in [("right", vec![]), ("left", vec!["--edge", "left"])] {
         let d = dir(side);
         render(&d, &extra);
-        let cam = d.join("camera.yaml");
+        let cam = calibrated(side);
         let o = planner(&[
             "localize",
             "--camera",
@@ -61,6 +150,7 @@ fn json_lines_match_the_rendered_truth() {
             .map(|l| serde_json::from_str(l).unwrap())
             .collect();
         assert_eq!(got.len(), 8);
+        let mut skew_ss = 0.0;
         for (g, t) in got.iter().zip(&truth) {
             assert_eq!(g["frame"], t["frame"]);
             assert!(g.get("refused").is_none(), "{side}: refused {g}");
@@ -72,11 +162,14 @@ fn json_lines_match_the_rendered_truth() {
                 "{side} {}: parallel off by {dp:.2} mm",
                 g["frame"]
             );
+            // The edge's jitter leaves a frame's skew a tenth of a degree or so out; over the
+            // frames it must stay within the target.
             assert!(
-                ds.abs() < 0.15,
+                ds.abs() < 0.3,
                 "{side} {}: skew off by {ds:.3}°",
                 g["frame"]
             );
+            skew_ss += ds * ds;
             // 1.4 m ahead one image row spans about 16 mm of plate, so a single frame's edge
             // ahead is quantised that coarsely; never more than the 20 mm limit.
             if let Some(p) = g["perpendicular_distance_mm"].as_f64() {
@@ -90,6 +183,8 @@ fn json_lines_match_the_rendered_truth() {
             assert!(g["edge_points"].as_u64().unwrap() >= 40);
             assert!(g["quality"]["line_residual_mm"].is_number());
         }
+        let skew_rmse = (skew_ss / 8.0).sqrt();
+        assert!(skew_rmse <= 0.12, "{side}: skew RMSE {skew_rmse:.3}°");
     }
 }
 

@@ -194,6 +194,10 @@ pub fn level(
     // A sparse grid over the lower part of the image, where the plate near the crawler is.
     samples.clear();
     let v0 = (h as f64 * 0.4) as usize;
+    // Where the plate stands out of the noise, near the crawler.
+    let near = 1.2_f64
+        .min(max_range)
+        .min(planner_sdk::camera::plate_visible_to(thickness, k.fx));
     for v in (v0..h).step_by(6) {
         for u in (4..w.saturating_sub(4)).step_by(8) {
             let raw = frame.data[v * w + u];
@@ -201,10 +205,13 @@ pub fn level(
                 continue;
             }
             let z = raw as f64 * k.depth_scale;
-            if z > 1.2_f64.min(max_range) {
+            if z > near {
                 continue;
             }
-            samples.push((lv.point(u as f64, v as f64, z), lv.band(z)));
+            // A tighter band than the pixels' own: a plane tilted across the edge, half on the
+            // plate and half on the floor a thin plate's thickness below, must not fit.
+            let band = (3.0 * lv.sigma(z)).max(0.0015).min(0.3 * thickness);
+            samples.push((lv.point(u as f64, v as f64, z), band));
         }
     }
     let n = samples.len();

@@ -35,6 +35,8 @@ pub const NAME: &str = "depth-edge";
 /// Nearest start of a shortened raster ahead of the crawler origin, m: the D435 on the reference
 /// mount sees the plate from about 0.23 m.
 const NEAREST_RASTER: f64 = 0.23;
+/// Shortest raster the noise may leave, m.
+const MIN_RASTER: f64 = 0.1;
 /// Fewest edge points on a raster shortened by the edge ahead.
 const MIN_SHORT_RASTER_POINTS: usize = 12;
 
@@ -165,25 +167,24 @@ impl DepthEdge {
         // comes from a line through the points themselves (a straight edge on a plane images
         // as a straight line).
         let bleed = cfg.edge_bleed.for_sign(side);
-        let shift = if bleed.is_zero() {
-            0.0
-        } else {
-            self.points.clear();
-            self.points
-                .extend(self.image.iter().map(|&(u, v)| (v, u, 1.0)));
-            fit::robust_line(&self.points, 0.5, &mut self.scratch)
-                .map_or(0.0, |l| bleed.row_shift(l.b))
-        };
         self.points.clear();
-        for &(ue, ve) in &self.image {
-            if let Some((p, z)) = scan::edge_point(lv, ue - outward * shift, ve)
+        self.points
+            .extend(self.image.iter().map(|&(u, v)| (v, u, 1.0)));
+        let image_line = fit::robust_line(&self.points, 0.5, &mut self.scratch);
+        let shift = image_line.map_or(0.0, |l| bleed.row_shift(l.b));
+        self.points.clear();
+        let add = |points: &mut Vec<(f64, f64, f64)>, u: f64, v: f64| {
+            if let Some((p, z)) = scan::edge_point(lv, u, v)
                 && p.x >= x0
                 && p.x <= x1
                 && side * p.y > 0.0
             {
                 let footprint = z / lv.k.fx;
-                self.points.push((p.x, p.y, 1.0 / (footprint * footprint)));
+                points.push((p.x, p.y, 1.0 / (footprint * footprint)));
             }
+        };
+        for &(ue, ve) in &self.image {
+            add(&mut self.points, ue - outward * shift, ve);
         }
         let f = fit::robust_line(&self.points, 5e-4, &mut self.scratch);
         self.edge.clear();
@@ -288,7 +289,12 @@ impl DepthEdge {
         // errors are correlated, so half the inliers count) within the limit, and most columns
         // agree with it.
         let standard_error = f.residual / (f.inliers as f64 / 2.0).sqrt();
-        (f.inliers >= cfg.min_ahead_points
+        // Nor beyond where its steps can be checked (the odd column nearer does not make it so).
+        let d = f.distance();
+        let depth =
+            (lv.rotation.transpose() * (Point3::new(d, 0.0, lv.surface_z(d)) - lv.centre)).z;
+        (depth <= scan::checkable_to(lv)
+            && f.inliers >= cfg.min_ahead_points
             && 2 * f.inliers >= self.points.len()
             && standard_error <= cfg.max_ahead_error_mm / 1000.0)
             .then(|| f.distance())
@@ -321,19 +327,36 @@ impl DepthEdge {
             plane_residual: lv.residual,
             ..EstimateQuality::default()
         };
-        // The plate must stand out of the noise over the whole raster.
-        let far = lv.rotation.transpose() * (Point3::new(x1, 0.0, lv.plate_z) - lv.centre);
+        // The raster ends where the plate stops standing out of the noise (a thin plate's
+        // sooner); too little of it left is a refusal.
         let limit = planner_sdk::camera::plate_visible_to(lv.thickness, lv.k.fx);
-        if far.z > limit {
-            return refuse(
-                format!(
-                    "plate {:.0} mm thick is within the depth noise at {:.2} m (it stands out to {:.2} m)",
-                    lv.thickness * 1000.0,
-                    far.z,
-                    limit
-                ),
-                Some(quality),
-            );
+        let depth_at = |x: f64| {
+            (lv.rotation.transpose() * (Point3::new(x, 0.0, lv.surface_z(x)) - lv.centre)).z
+        };
+        if depth_at(x1) > limit {
+            let (mut lo, mut hi) = (x0, x1);
+            for _ in 0..30 {
+                let mid = 0.5 * (lo + hi);
+                if depth_at(mid) > limit {
+                    hi = mid
+                } else {
+                    lo = mid
+                }
+            }
+            if lo - x0 < MIN_RASTER {
+                return refuse(
+                    format!(
+                        "plate {:.0} mm thick is within the depth noise beyond {:.2} m, leaving \
+                         {:.0} mm of the raster (need {:.0})",
+                        lv.thickness * 1000.0,
+                        limit,
+                        (lo - x0).max(0.0) * 1000.0,
+                        MIN_RASTER * 1000.0
+                    ),
+                    Some(quality),
+                );
+            }
+            x1 = lo;
         }
         let side = ctx.edge_side.sign();
         let (missing_fraction, line) = match cfg.mode {
@@ -436,7 +459,12 @@ impl DepthEdge {
             .sqrt()
             + lv.centre.x;
         let window = match ctx.previous.and_then(|p| p.perpendicular_distance) {
-            Some(d) => (d - range, d + range),
+            // Far ahead a row spans centimetres: the window keeps a score of rows either side
+            // of the step, which its least-squares placement needs in correlated noise.
+            Some(d) => {
+                let half = range.max(0.25 * d);
+                (d - half, d + half)
+            }
             None => (0.2, far),
         };
         let perpendicular_distance = match cfg.mode {
@@ -492,14 +520,26 @@ pub struct EdgeTruth {
     pub perpendicular_distance: Option<f64>,
 }
 
-/// The mean of the values within 5 px of their median (a stray point does not move it), of
-/// those within three times the largest plausible bleed (steps found elsewhere, another edge
-/// or an object, are no evidence of it).
+/// A frame's residual: of the values within three times the largest plausible bleed (a step
+/// found elsewhere, another edge or an object, is no evidence of it), the mean of those within
+/// 5 px of their median. When not even a third lie that near, the median of all: the truth
+/// does not match, and the calibration says so.
 fn trimmed_mean(v: &mut Vec<f64>) -> Option<f64> {
-    v.retain(|r| r.abs() <= 3.0 * bleed::MAX_BLEED);
     if v.is_empty() {
         return None;
     }
+    let all = v.len();
+    let near: Vec<f64> = v
+        .iter()
+        .copied()
+        .filter(|r| r.abs() <= 3.0 * bleed::MAX_BLEED)
+        .collect();
+    if near.len() * 3 < all {
+        let mid = all / 2;
+        v.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
+        return Some(v[mid]);
+    }
+    *v = near;
     let mid = v.len() / 2;
     v.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
     let median = v[mid];
@@ -554,7 +594,14 @@ impl DepthEdge {
             .collect();
         let points = rows.len();
         let along_row = trimmed_mean(&mut rows)?;
+        // The edge ahead is evidence only where its step can be checked.
+        let visible = scan::checkable_to(&lv);
         let along_column = truth.perpendicular_distance.and_then(|d| {
+            let depth =
+                lv.rotation.transpose() * (Point3::new(d, 0.0, lv.surface_z(d)) - lv.centre);
+            if depth.z > visible {
+                return None;
+            }
             let n = (1.0 + b * b).sqrt();
             let x = |y: f64| d * n - b * y;
             let (q1, q2) = (on(x(-0.1), -0.1)?, on(x(0.1), 0.1)?);

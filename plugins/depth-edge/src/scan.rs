@@ -132,6 +132,17 @@ pub fn edge_point(lv: &Levelled, u: f64, v: f64) -> Option<(Point3, f64)> {
 
 /// Samples on each side of a step needed to believe it.
 const MIN_SIDE: usize = 6;
+/// Samples on each side of a step its levels are checked on.
+const SUPPORT: usize = 12;
+
+/// Furthest depth at which a step's levels can be checked on [`SUPPORT`] samples a side: where
+/// twice their mean's noise (the errors correlated over a couple of pixels) reaches half the
+/// plate's thickness, m.
+pub fn checkable_to(lv: &Levelled) -> f64 {
+    let sigma = lv.thickness / 4.0 * (SUPPORT as f64 / 2.0).sqrt();
+    (sigma * lv.k.fx * planner_sdk::camera::D435_BASELINE / planner_sdk::camera::D435_SUBPIXEL)
+        .sqrt()
+}
 
 /// Scans like [`scan`] but finds the plate's end as the best single step from the plate level
 /// to the floor level (least squares over the whole scan line), which stays reliable where
@@ -183,7 +194,7 @@ pub fn step_scan(
     }
     let (_, k) = best?;
     // Support: the samples next to the step sit at the plate and floor levels.
-    let near = MIN_SIDE.min(k).min(m - k);
+    let near = SUPPORT.min(k).min(m - k);
     let mean = |s: &[(u32, f64)]| s.iter().map(|p| p.1).sum::<f64>() / s.len() as f64;
     let before = mean(&buf[k - near..k]);
     let after = mean(&buf[k..k + near]);
@@ -192,9 +203,15 @@ pub fn step_scan(
     let (u, v) = position(start, step, k as f64);
     let z = lv.on_plate(u, v).map_or(1.0, |(_, s)| s);
     let tol = (t / 3.0).max(2.0 * lv.sigma(z) / (near as f64 / 2.0).sqrt());
+    // Where the noise would let any two levels pass, the step cannot be checked: none.
+    if z > checkable_to(lv) {
+        return None;
+    }
     if before.abs() > tol || (after + t).abs() > tol {
         return None;
     }
-    let at = 0.5 * (buf[k - 1].0 as f64 + buf[k].0 as f64);
+    // Past the last plate sample by half a pixel: samples with no depth between it and the
+    // floor are the side of the step the second imager could not see, not the step.
+    let at = buf[k - 1].0 as f64 + 0.5;
     Some(position(start, step, at))
 }

@@ -129,8 +129,12 @@ pub fn depth_sigma(z: Real, fx: Real) -> Real {
 }
 
 /// Furthest depth at which a plate `thickness` m thick still stands out of the floor behind
-/// it: where the noise reaches a third of the thickness (plate and floor three sigma apart).
-/// The localizer refuses beyond it and the planner does not plan beyond it.
+/// it: where the depth noise (1 σ) reaches a third of the thickness. Not a single pixel's
+/// test: the localizer finds the plate's end in each image row from the plate and floor levels
+/// over a score of pixels either side (so each row's step is told apart well beyond it), and
+/// the edge from a hundred rows; but beyond it the rows' steps wander by pixels, and that
+/// shows in the skew. The localizer's raster and the edge ahead end there; the planner plans
+/// with it.
 pub fn plate_visible_to(thickness: Real, fx: Real) -> Real {
     (thickness / 3.0 * fx * D435_BASELINE / D435_SUBPIXEL).sqrt()
 }
