@@ -19,6 +19,13 @@ pattern:
   body_direction: longitudinal
   min_coverage_percent: 10
 
+localization:
+  plugin: depth-edge
+  # A body line 1.3 m from the nearer edge puts the raster 1.4–2 m ahead, where an image row
+  # spans 2–3 cm of plate: under 30 rows in all. A 40 mm step stands far out of the noise
+  # there, so fewer edge points than the default 40 will do.
+  config: {min_edge_points: 20}
+
 probe:
   plugin: sim-ut
   # A flat 2.25 MHz probe of 38 mm (1.5 in): its −6 dB beam is 29 mm wide at its

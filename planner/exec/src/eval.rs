@@ -2,7 +2,7 @@
 //! dynamic test (Section IV.B), with the paper's published figures beside ours.
 
 use crate::{RunOptions, backends, clock::SimClock, records::Recorder};
-use planner_depth_edge::{Config, DepthEdge, Mode};
+use planner_depth_edge::{Config, DepthEdge, EdgeBleed, EdgeTruth, Mode, bleed};
 use planner_mission::file::FusionMode;
 use planner_plan::plan::{Plan, PlannedLeg};
 use planner_scene::{Profile, Renderer, Scene, paper_plate, placements, reference_mount};
@@ -54,13 +54,58 @@ fn rms(v: &[f64]) -> f64 {
     (v.iter().map(|e| e * e).sum::<f64>() / v.len().max(1) as f64).sqrt()
 }
 
-/// The static protocol (20 placements near 200 mm / 1400 mm) for `profile` in `mode`.
+/// The static protocol (20 placements near 200 mm / 1400 mm) for `profile` in `mode`. The
+/// robust mode's camera is calibrated first, as `planner calibrate` does, on 30 placements of
+/// its own; the paper's algorithm knows no calibration.
 pub fn static_protocol(profile: &Profile, mode: Mode, seed: u64) -> StaticRow {
     let cfg = Config {
         mode,
+        edge_bleed: if mode == Mode::Robust {
+            calibrate_rig(profile, &paper_plate(), seed)
+        } else {
+            EdgeBleed::default()
+        },
         ..Config::default()
     };
     static_protocol_with(profile, &cfg, &paper_plate(), seed)
+}
+
+/// The rig's camera bleed (right edge) measured on 30 placements (seeded apart from the
+/// protocol's); none when the frames do not allow it (polished aluminium).
+pub fn calibrate_rig(profile: &Profile, scene: &Scene, seed: u64) -> EdgeBleed {
+    let mount = reference_mount();
+    let k = Intrinsics::D435_848X480;
+    let mut loc = DepthEdge::new(Config::default());
+    let mut r = Renderer::new(seed ^ 0xCA11);
+    let mut data = Vec::new();
+    let mut residuals = Vec::new();
+    for p in placements(scene, &mount, k, EdgeSide::Right, seed ^ 0xCA11, 30) {
+        let mut shot = p.shot;
+        shot.mount.position.y += RIG_CAMERA_OFFSET;
+        r.render(scene, &shot, profile, &mut data);
+        let frame = DepthFrame {
+            data: &data,
+            intrinsics: &k,
+            time_s: 0.0,
+        };
+        let ctx = LocalizationContext {
+            mount: &mount,
+            plate_thickness: scene.thickness,
+            edge_side: EdgeSide::Right,
+            raster_start: None,
+            previous: None,
+        };
+        let t = EdgeTruth {
+            parallel_distance: p.truth.parallel_distance,
+            skew: p.truth.skew,
+            perpendicular_distance: Some(p.truth.perpendicular_distance),
+        };
+        residuals.extend(loc.bleed_residuals(&frame, &ctx, &t));
+    }
+    bleed::estimate(&residuals).map_or(EdgeBleed::default(), |right| EdgeBleed {
+        right,
+        ..EdgeBleed::default()
+    })
 }
 
 /// The static protocol with the localizer's settings `cfg` on `scene`.

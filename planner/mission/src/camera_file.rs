@@ -138,8 +138,9 @@ pub fn to_yaml(intrinsics: &Intrinsics, mount: &CameraMount, bleed: Option<&Edge
     if let Some(b) = bleed {
         let side = |s: &planner_depth_edge::Bleed| {
             format!(
-                "{{along_rows_px: {:.3}, along_columns_px: {:.3}, uncertainty_px: {:.3}, frames: {}}}",
-                s.along_rows_px, s.along_columns_px, s.uncertainty_px, s.frames
+                "{{along_rows_px: {:.3}, along_columns_px: {:.3}, uncertainty_px: {:.3}, \
+                 outward_mm: {:.2}, frames: {}}}",
+                s.along_rows_px, s.along_columns_px, s.uncertainty_px, s.outward_mm, s.frames
             )
         };
         text.push_str(&format!(

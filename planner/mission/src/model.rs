@@ -377,6 +377,22 @@ pub struct LocalizationSpec {
     pub max_dead_reckoning: Real,
 }
 
+impl LocalizationSpec {
+    /// Edge points the localizer needs for an estimate: the built-in one's `min_edge_points`
+    /// (40 unless set); what a raster must offer in image rows.
+    pub fn min_edge_points(&self) -> usize {
+        let default = planner_depth_edge::Config::default().min_edge_points;
+        if self.plugin.plugin != planner_depth_edge::NAME {
+            return default;
+        }
+        self.plugin
+            .config
+            .get("min_edge_points")
+            .and_then(|v| v.as_u64())
+            .map_or(default, |n| n as usize)
+    }
+}
+
 /// The probe slot and geometry, metres.
 #[derive(Debug, Clone, Serialize)]
 pub struct Probe {

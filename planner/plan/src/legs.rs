@@ -36,7 +36,7 @@ impl Geometry {
     pub fn of(m: &Mission) -> Geometry {
         // The localizer sees an edge only where the plate stands out of the floor's noise.
         let camera = m.crawler.camera.for_plate(m.plate.thickness);
-        let view = View::new(&camera);
+        let view = View::needing(&camera, m.localization.min_edge_points());
         let c = m.safety.min_edge_clearance;
         let half_l = m.crawler.footprint_length / 2.0;
         let half_w = m.crawler.footprint_width / 2.0;
@@ -316,7 +316,7 @@ pub fn guidance(
     behind: Real,
 ) -> (Guidance, Option<Flag>) {
     let camera = m.crawler.camera.for_plate(m.plate.thickness);
-    let view = View::new(&camera);
+    let view = View::needing(&camera, m.localization.min_edge_points());
     let across = m.plate.extent_across(travel);
     let extent = m.plate.extent_along(travel);
     let (lo_edge, hi_edge) = side_edges(travel);

@@ -14,17 +14,36 @@ pub const EDGE_VIEW_MARGIN: Real = 0.025;
 pub const AHEAD_HALF_WIDTH: Real = 0.1;
 /// Longest look ahead the geometry is searched over, m.
 const FAR: Real = 10.0;
+/// Shortest raster a leg is planned with, m: the localizer uses as much of its full length as
+/// the camera sees with the plate standing out of the noise (a thin plate's is shorter).
+pub const MIN_RASTER: Real = 0.2;
+/// Image rows a raster must span unless the localizer is set otherwise: each gives it at most
+/// one edge point, and by default it needs 40 (its `min_edge_points`). Far ahead a row spans
+/// centimetres, so a far raster has too few.
+pub const MIN_ROWS: Real = 40.0;
 
 /// Camera view queries for one camera.
 #[derive(Debug, Clone, Copy)]
 pub struct View<'a> {
     camera: &'a Camera,
+    min_rows: Real,
 }
 
 impl<'a> View<'a> {
     /// The view of `camera`.
     pub fn new(camera: &'a Camera) -> Self {
-        View { camera }
+        View {
+            camera,
+            min_rows: MIN_ROWS,
+        }
+    }
+
+    /// The view of `camera` for a localizer needing `rows` edge points.
+    pub fn needing(camera: &'a Camera, rows: usize) -> Self {
+        View {
+            camera,
+            min_rows: rows as Real,
+        }
     }
 
     /// True when the plate-top point (x, y) of the crawler frame is in view and in range.
@@ -70,8 +89,32 @@ impl<'a> View<'a> {
         })
     }
 
-    /// Where a raster of `length` must start, no nearer than `nominal`, for an edge `offset`
-    /// to `side` to stay in view along it; `None` when no start within range works.
+    /// Image rows between the plate-top points `x0` and `x1` ahead on the crawler's axis.
+    pub fn rows(&self, x0: Real, x1: Real) -> Real {
+        let v = |x: Real| {
+            let p = self.camera.mount.to_optical(&Point3::new(x, 0.0, 0.0));
+            self.camera.intrinsics.project(&p).map(|(_, v)| v)
+        };
+        match (v(x0), v(x1)) {
+            (Some(a), Some(b)) => (a - b).abs(),
+            _ => 0.0,
+        }
+    }
+
+    /// How much of a raster from `start`, at most `length`, keeps an edge `offset` to `side`
+    /// in view, m.
+    fn seen_length(&self, start: Real, length: Real, side: EdgeSide, offset: Real) -> Real {
+        const STEP: Real = 0.02;
+        let mut l = 0.0;
+        while l + STEP <= length + 1e-9 && self.edge_in_view(start, l + STEP, side, offset) {
+            l += STEP;
+        }
+        l
+    }
+
+    /// Where a raster of up to `length` must start, no nearer than `nominal`, for an edge
+    /// `offset` to `side` to stay in view along at least [`MIN_RASTER`] of it over at least
+    /// the localizer's number of image rows; `None` when no start within range works.
     pub fn raster_start(
         &self,
         nominal: Real,
@@ -82,7 +125,8 @@ impl<'a> View<'a> {
         const STEP: Real = 0.005;
         let mut x = nominal;
         while x <= FAR {
-            if self.edge_in_view(x, length, side, offset) {
+            let seen = self.seen_length(x, length, side, offset);
+            if seen >= MIN_RASTER.min(length) && self.rows(x, x + seen) >= self.min_rows {
                 return Some(x);
             }
             // Once the raster's far end is out of range, moving further forward cannot help.

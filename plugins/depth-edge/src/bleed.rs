@@ -22,6 +22,9 @@ pub struct Bleed {
     pub along_columns_px: f64,
     /// Standard uncertainty of the two figures, px (from the calibration).
     pub uncertainty_px: f64,
+    /// How much further out, besides, the edge seems at every range, mm: a camera mounted off
+    /// its nominal position sideways (taken off the distance).
+    pub outward_mm: f64,
     /// Frames the figures were measured on (0: not measured).
     pub frames: u32,
 }
@@ -39,11 +42,17 @@ impl Bleed {
 
     /// True when nothing is to be taken off.
     pub fn is_zero(&self) -> bool {
-        self.along_rows_px == 0.0 && self.along_columns_px == 0.0
+        self.along_rows_px == 0.0 && self.along_columns_px == 0.0 && self.outward_mm == 0.0
     }
 
     /// Checks the figures, naming the field.
     pub fn check(&self, side: &str) -> Result<(), String> {
+        if !(self.outward_mm.is_finite() && self.outward_mm.abs() <= 50.0) {
+            return Err(format!(
+                "edge_bleed.{side}.outward_mm = {}: must lie within ±50 mm",
+                self.outward_mm
+            ));
+        }
         for (name, v) in [
             ("along_rows_px", self.along_rows_px),
             ("along_columns_px", self.along_columns_px),
@@ -73,12 +82,14 @@ pub const REFERENCE: EdgeBleed = EdgeBleed {
         along_rows_px: 1.379,
         along_columns_px: 1.037,
         uncertainty_px: 0.047,
+        outward_mm: 0.0,
         frames: 60,
     },
     left: Bleed {
         along_rows_px: 0.043,
         along_columns_px: 1.090,
         uncertainty_px: 0.035,
+        outward_mm: 0.0,
         frames: 60,
     },
 };
@@ -110,8 +121,11 @@ impl EdgeBleed {
 /// the true edges in the image, px, with the true edges' image slopes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Residuals {
-    /// Mean outward residual of the parallel edge's points along their rows, px.
+    /// Mean outward residual of the parallel edge's points along their rows, px, besides
+    /// `offset_mm`.
     pub along_row: f64,
+    /// The part of that residual constant in millimetres (the mount's lateral error), mm.
+    pub offset_mm: f64,
     /// The true parallel edge's image slope du/dv.
     pub beta: f64,
     /// Points it is the mean of.
@@ -183,9 +197,12 @@ pub fn estimate(frames: &[Residuals]) -> Result<Bleed, CalibrationError> {
             need: MIN_FRAMES,
         });
     }
+    // A frame whose edge ahead lies implausibly far from the truth's gives no evidence of the
+    // column figure (a step found elsewhere); the parallel edge still tests the truth.
     let ahead: Vec<(f64, f64, f64)> = par
         .iter()
-        .filter_map(|r| r.along_column.map(|(c, g)| (c, g, r.along_row - 0.0)))
+        .filter_map(|r| r.along_column.map(|(c, g)| (c, g, r.along_row)))
+        .filter(|(c, _, _)| c.abs() <= MAX_BLEED)
         .collect();
     let (rows, columns, uncertainty) = if ahead.len() >= MIN_FRAMES {
         // along_column = c + r·|γ|, along_row = r + c·|β|: with |γ| and |β| small, two
@@ -213,6 +230,7 @@ pub fn estimate(frames: &[Residuals]) -> Result<Bleed, CalibrationError> {
         let (k, sd) = mean_sd(&ks);
         (k, k, sd / (ks.len() as f64).sqrt())
     };
+    let (outward, _) = mean_sd(&par.iter().map(|p| p.offset_mm).collect::<Vec<_>>());
     let worst = rows.abs().max(columns.abs());
     if worst > MAX_BLEED {
         return Err(CalibrationError::TruthMismatch {
@@ -231,6 +249,7 @@ pub fn estimate(frames: &[Residuals]) -> Result<Bleed, CalibrationError> {
         along_rows_px: rows,
         along_columns_px: columns,
         uncertainty_px: uncertainty,
+        outward_mm: outward,
         frames: par.len() as u32,
     })
 }
@@ -242,6 +261,7 @@ mod tests {
     fn frame(row: f64, beta: f64, col: Option<(f64, f64)>) -> Residuals {
         Residuals {
             along_row: row,
+            offset_mm: 0.0,
             beta,
             points: 50,
             along_column: col,

@@ -89,7 +89,7 @@ impl Default for Config {
             perpendicular_segments: 100,
             perpendicular_range_mm: 100.0,
             ahead_half_width_mm: 350.0,
-            max_ahead_error_mm: 4.0,
+            max_ahead_error_mm: 3.0,
             max_range_mm: 2000.0,
             max_tilt_deg: 5.0,
             min_edge_points: 40,

@@ -50,12 +50,21 @@ pub struct Levelled {
     pub pitch: f64,
     /// The camera's real roll found by levelling, radians.
     pub roll: f64,
+    /// This frame's depth noise against the D435's ordinary law (1: as the law says; 2: twice
+    /// it, as in very low light), from the plate plane's residual; never below 1.
+    pub noise: f64,
 }
 
 impl Levelled {
     /// Depth noise (1 σ) at depth `z`, m.
     pub fn sigma(&self, z: f64) -> f64 {
-        planner_sdk::camera::depth_sigma(z, self.k.fx)
+        self.noise * planner_sdk::camera::depth_sigma(z, self.k.fx)
+    }
+
+    /// Furthest depth at which the plate stands out of this frame's noise (the SDK's
+    /// `plate_visible_to` for the noise measured), m.
+    pub fn visible_to(&self) -> f64 {
+        planner_sdk::camera::plate_visible_to(self.thickness, self.k.fx) / self.noise.sqrt()
     }
 
     /// Height of the plate top at `x` ahead of the crawler, m.
@@ -190,6 +199,7 @@ pub fn level(
         max_range,
         pitch: mount.pitch,
         roll: mount.roll,
+        noise: 1.0,
     };
     // A sparse grid over the lower part of the image, where the plate near the crawler is.
     samples.clear();
@@ -301,15 +311,28 @@ pub fn level(
     let norm = (1.0 + coef.y * coef.y + coef.z * coef.z).sqrt();
     let nrm = Vector3::new(-coef.y, -coef.z, 1.0) / norm;
     let mut off = -coef.x / norm;
-    let (mut ss, mut cnt) = (0.0, 0usize);
+    let (mut ss, mut cnt, mut expected) = (0.0, 0usize, 0.0);
     for (p, band) in samples.iter() {
         let d = nrm.dot(&p.coords) + off - curvature * p.x * p.x * nrm.z;
         if d.abs() <= *band {
             ss += d * d;
             cnt += 1;
+            // What the law says this sample's distance from the plane scatters by: its depth
+            // error times the share of it across the plane.
+            let ray = p - c;
+            let z = ray.norm();
+            let across = (ray.z / z).abs();
+            expected += (planner_sdk::camera::depth_sigma(z, k.fx) * across).powi(2);
         }
     }
     let residual = (ss / cnt.max(1) as f64).sqrt();
+    // The band clips the scatter at about 3 σ, which the law's figure is not: a ratio, not a
+    // measurement of the noise, but it tells very low light from ordinary light.
+    let noise = if expected > 0.0 {
+        (residual / (expected / cnt.max(1) as f64).sqrt()).clamp(1.0, 4.0)
+    } else {
+        1.0
+    };
     // Distance of the camera centre above the plane: the camera height for the plate, one
     // thickness more for the floor.
     let mut dist = nrm.dot(&c.coords) + off;
@@ -350,6 +373,7 @@ pub fn level(
     lv.plate_z = c.z - dist;
     lv.curvature = curvature;
     lv.residual = residual;
+    lv.noise = noise;
     lv.tilt = tilt;
     Ok(lv)
 }
@@ -383,6 +407,7 @@ mod tests {
             max_range: 2.0,
             pitch: m.pitch,
             roll: 0.0,
+            noise: 1.0,
         }
     }
 

@@ -329,7 +329,7 @@ impl DepthEdge {
         };
         // The raster ends where the plate stops standing out of the noise (a thin plate's
         // sooner); too little of it left is a refusal.
-        let limit = planner_sdk::camera::plate_visible_to(lv.thickness, lv.k.fx);
+        let limit = lv.visible_to();
         let depth_at = |x: f64| {
             (lv.rotation.transpose() * (Point3::new(x, 0.0, lv.surface_z(x)) - lv.centre)).z
         };
@@ -405,7 +405,15 @@ impl DepthEdge {
         quality.edge_points = line.inliers as u32;
         quality.line_residual = line.residual;
         if cfg.mode == Mode::Robust {
-            let max_res = cfg.max_line_residual_mm / 1000.0;
+            // An edge seen far off is jagged by a pixel or so of bleed at centimetres a pixel:
+            // the residual allowed grows with the points' mean footprint.
+            let footprint = if self.points.is_empty() {
+                0.0
+            } else {
+                self.points.iter().map(|p| p.2.sqrt().recip()).sum::<f64>()
+                    / self.points.len() as f64
+            };
+            let max_res = (cfg.max_line_residual_mm / 1000.0).max(2.0 * footprint);
             if missing_fraction > cfg.max_missing_fraction {
                 return refuse(
                     format!(
@@ -450,7 +458,13 @@ impl DepthEdge {
                 );
             }
         }
-        let parallel_distance = line.distance();
+        // A camera mounted off sideways shows the edge that much further out at every range.
+        let parallel_distance = line.distance()
+            - if cfg.mode == Mode::Robust {
+                cfg.edge_bleed.for_sign(side).outward_mm / 1000.0
+            } else {
+                0.0
+            };
         let skew = -line.b.atan();
         // The edge ahead: around the previous estimate, or searched over the whole view.
         let range = cfg.perpendicular_range_mm / 1000.0;
@@ -593,7 +607,34 @@ impl DepthEdge {
             .map(|&(u, v)| self.steps_out.0 * (u - (p1.0 + (v - p1.1) * beta)))
             .collect();
         let points = rows.len();
-        let along_row = trimmed_mean(&mut rows)?;
+        let centre = trimmed_mean(&mut rows.clone())?;
+        // Split the residual into pixels (the bleed) and millimetres (the camera's lateral
+        // mount error): along the raster a pixel spans from under one to over two millimetres,
+        // so r = k + c / (mm per pixel) separates the two.
+        let (mut sw, mut sx, mut sy, mut sxx, mut sxy) = (0.0f64, 0.0, 0.0, 0.0, 0.0);
+        for (&(u, v), &r) in self.image_parallel.iter().zip(&rows) {
+            if (r - centre).abs() > 5.0 {
+                continue;
+            }
+            let (Some((a, _)), Some((b, _))) = (lv.on_plate(u - 0.5, v), lv.on_plate(u + 0.5, v))
+            else {
+                continue;
+            };
+            let x = 1.0 / ((b - a).norm() * 1000.0).max(1e-3);
+            sw += 1.0;
+            sx += x;
+            sy += r;
+            sxx += x * x;
+            sxy += x * r;
+        }
+        let var = sxx / sw.max(1.0) - (sx / sw.max(1.0)).powi(2);
+        let (along_row, offset_mm) = if sw >= 20.0 && var > 1e-4 {
+            let c = (sxy / sw - sx / sw * sy / sw) / var;
+            (sy / sw - c * sx / sw, c)
+        } else {
+            (centre, 0.0)
+        };
+        rows.clear();
         // The edge ahead is evidence only where its step can be checked.
         let visible = scan::checkable_to(&lv);
         let along_column = truth.perpendicular_distance.and_then(|d| {
@@ -615,6 +656,7 @@ impl DepthEdge {
         });
         Some(bleed::Residuals {
             along_row,
+            offset_mm,
             beta,
             points,
             along_column,

@@ -139,7 +139,7 @@ const SUPPORT: usize = 12;
 /// twice their mean's noise (the errors correlated over a couple of pixels) reaches half the
 /// plate's thickness, m.
 pub fn checkable_to(lv: &Levelled) -> f64 {
-    let sigma = lv.thickness / 4.0 * (SUPPORT as f64 / 2.0).sqrt();
+    let sigma = lv.thickness / 4.0 * (SUPPORT as f64 / 2.0).sqrt() / lv.noise;
     (sigma * lv.k.fx * planner_sdk::camera::D435_BASELINE / planner_sdk::camera::D435_SUBPIXEL)
         .sqrt()
 }

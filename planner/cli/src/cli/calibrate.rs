@@ -156,11 +156,13 @@ pub fn run(a: Args) -> Result<ExitCode> {
         .count();
     super::out(&format!(
         "{side_name} edge, {} frames ({ahead} with the edge ahead): the plate seems to reach \
-         {:.2} px beyond its edge along rows and {:.2} px along columns (± {:.2} px){}",
+         {:.2} px beyond its edge along rows and {:.2} px along columns (± {:.2} px), and \
+         {:.1} mm further out at every range (the mount's lateral error){}",
         measured.frames,
         measured.along_rows_px,
         measured.along_columns_px,
         measured.uncertainty_px,
+        measured.outward_mm,
         if ahead < bleed::MIN_FRAMES {
             "; without the edge ahead a square window is assumed"
         } else {

@@ -2,7 +2,7 @@
 
 #![allow(dead_code)]
 
-use planner_depth_edge::{Config, DepthEdge, Mode};
+use planner_depth_edge::{Config, DepthEdge, EdgeBleed, EdgeTruth, Mode, bleed};
 use planner_scene::{Profile, Renderer, Scene, Truth, profile};
 use planner_sdk::{
     CameraMount, DepthFrame, EdgeEstimate, EdgeSide, Intrinsics, Localization, LocalizationContext,
@@ -31,11 +31,95 @@ pub fn placements(seed: u64, n: usize, intrinsics: Intrinsics) -> Vec<Placement>
     )
 }
 
+/// A localizer of the reference camera, its bleed calibrated (`bleed::REFERENCE`).
 pub fn localizer(mode: Mode) -> DepthEdge {
+    with_bleed(mode, planner_depth_edge::bleed::REFERENCE)
+}
+
+/// A localizer taking `bleed` off.
+pub fn with_bleed(mode: Mode, bleed: EdgeBleed) -> DepthEdge {
     DepthEdge::new(Config {
         mode,
+        edge_bleed: bleed,
         ..Config::default()
     })
+}
+
+/// The camera's bleed on `side` measured as `planner calibrate` does, on 30 placements of
+/// `scene` rendered with `profile` (seed 77, apart from any protocol's).
+pub fn calibrate(profile: &Profile, scene: &Scene, side: EdgeSide) -> EdgeBleed {
+    let k = Intrinsics::D435_848X480;
+    let mount = nominal_mount();
+    let mut r = Renderer::new(77);
+    let mut loc = localizer(Mode::Robust);
+    let mut data = Vec::new();
+    let mut residuals = Vec::new();
+    for p in planner_scene::placements(scene, &mount, k, side, 77, 30) {
+        r.render(scene, &p.shot, profile, &mut data);
+        let frame = DepthFrame {
+            data: &data,
+            intrinsics: &k,
+            time_s: 0.0,
+        };
+        let ctx = LocalizationContext {
+            mount: &mount,
+            plate_thickness: scene.thickness,
+            edge_side: side,
+            raster_start: None,
+            previous: None,
+        };
+        let t = EdgeTruth {
+            parallel_distance: p.truth.parallel_distance,
+            skew: p.truth.skew,
+            perpendicular_distance: Some(p.truth.perpendicular_distance),
+        };
+        residuals.extend(loc.bleed_residuals(&frame, &ctx, &t));
+    }
+    let measured = bleed::estimate(&residuals).expect("the calibration has its evidence");
+    match side {
+        EdgeSide::Right => EdgeBleed {
+            right: measured,
+            ..EdgeBleed::default()
+        },
+        EdgeSide::Left => EdgeBleed {
+            left: measured,
+            ..EdgeBleed::default()
+        },
+    }
+}
+
+/// The protocol on `scene` with `profile`, the localizer taking `bleed` off, edge on `side`.
+pub fn protocol_on(
+    scene: &Scene,
+    profile: &Profile,
+    bleed: EdgeBleed,
+    side: EdgeSide,
+    seed: u64,
+) -> Errors {
+    let k = Intrinsics::D435_848X480;
+    let mount = nominal_mount();
+    let mut r = Renderer::new(seed ^ 0xA5A5);
+    let mut loc = with_bleed(Mode::Robust, bleed);
+    let mut errors = Errors::default();
+    let mut data = Vec::new();
+    for p in planner_scene::placements(scene, &mount, k, side, seed, 20) {
+        r.render(scene, &p.shot, profile, &mut data);
+        let frame = DepthFrame {
+            data: &data,
+            intrinsics: &k,
+            time_s: 0.0,
+        };
+        let ctx = LocalizationContext {
+            mount: &mount,
+            plate_thickness: scene.thickness,
+            edge_side: side,
+            raster_start: None,
+            previous: None,
+        };
+        let est = loc.localize(&frame, &ctx).expect("no plugin fault");
+        errors.add(&est, &p.truth);
+    }
+    errors
 }
 
 /// Localizes one rendered frame of `p` with no previous estimate.

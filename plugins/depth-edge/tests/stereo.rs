@@ -1,0 +1,151 @@
+//! The robust mode on the stereo-faithful camera (seeded, with margins): what stereo depth
+//! really does at a plate's edge, one artefact at a time and all together, each with the
+//! camera's bleed measured first as `planner calibrate` does; thin plates; and the per-pixel
+//! stress profile, which must be refused or stay within 20 mm.
+
+mod common;
+
+use common::*;
+use planner_depth_edge::EdgeBleed;
+use planner_scene::{Profile, Scene, paper_plate, profile};
+use planner_sdk::EdgeSide;
+
+const SEEDS: [u64; 2] = [1, 2];
+
+/// The targets: parallel RMSE ≤ 1 mm, skew RMSE ≤ 0.1°, edge-ahead RMSE ≤ 10 mm, no answered
+/// frame more than 20 mm off on any distance: the parallel distance with a margin, the edge
+/// ahead (1.4 m away, where a row spans 15 mm) at its targets, and the skew, which a
+/// single frame meets only about (0.06–0.11° over 20 frames: the edge's jitter, fitted to the
+/// paper's Table 4, is what limits it), so it is held to 0.13°.
+fn meets_targets(what: &str, scene: &Scene, p: &Profile, bleed: EdgeBleed, side: EdgeSide) {
+    for seed in SEEDS {
+        let e = protocol_on(scene, p, bleed, side, seed);
+        let (par, skew, ahead) = (
+            rmse(&e.parallel) * 1e3,
+            rmse(&e.skew).to_degrees(),
+            rmse(&e.perpendicular) * 1e3,
+        );
+        let line = format!(
+            "{what} ({side}, seed {seed}): parallel {par:.2} mm, skew {skew:.3}°, ahead \
+             {ahead:.1} mm in {} frames, worst {:.1} mm, refused {}",
+            e.perpendicular.len(),
+            e.worst_reported * 1e3,
+            e.refused
+        );
+        println!("{line}");
+        assert!(e.refused <= 2, "{line}");
+        assert!(par <= 0.9, "{line}");
+        assert!(skew <= 0.13, "{line}");
+        assert!(ahead <= 10.0, "{line}");
+        assert!(e.worst_reported <= 0.020, "{line}");
+    }
+}
+
+fn steel() -> Profile {
+    profile_named("steel-240lux")
+}
+
+#[test]
+fn each_fattening_from_none_to_four_pixels_is_calibrated_away() {
+    let scene = paper_plate();
+    for px in [0.0, 1.0, 2.0, 3.0, 4.0] {
+        let p = steel().with_fattening(px);
+        let bleed = calibrate(&p, &scene, EdgeSide::Right);
+        let measured = bleed.right.along_rows_px;
+        // The bleed measured follows the fattening rendered (its jitter's share aside).
+        assert!(
+            (measured - px).abs() <= 1.0,
+            "fattening {px} px measured as {measured:.2} px"
+        );
+        meets_targets(
+            &format!("fattening {px} px"),
+            &scene,
+            &p,
+            bleed,
+            EdgeSide::Right,
+        );
+    }
+}
+
+#[test]
+fn holes_rounded_edges_and_a_bowed_plate_each_and_all_together() {
+    let holes = Profile {
+        stereo: planner_scene::Stereo {
+            hole_fraction: 0.03,
+            ..steel().stereo
+        },
+        ..steel()
+    };
+    let rounded = Scene {
+        edge_radius: 0.003,
+        ..paper_plate()
+    };
+    let bowed = Scene {
+        bow: 0.005,
+        ..paper_plate()
+    };
+    let sagging = Scene {
+        bow: -0.005,
+        ..paper_plate()
+    };
+    let all = Scene {
+        edge_radius: 0.003,
+        bow: 0.005,
+        ..paper_plate()
+    };
+    for (what, scene, p) in [
+        ("3 % holes", paper_plate(), holes),
+        ("edges rounded 3 mm", rounded, steel()),
+        ("bowed 5 mm", bowed, steel()),
+        ("sagging 5 mm", sagging, steel()),
+        ("all, 4 px fattening", all, holes.with_fattening(4.0)),
+    ] {
+        for side in [EdgeSide::Right, EdgeSide::Left] {
+            let bleed = calibrate(&p, &scene, side);
+            meets_targets(what, &scene, &p, bleed, side);
+        }
+    }
+}
+
+#[test]
+fn plates_from_six_millimetres_are_localized_where_the_noise_allows() {
+    for mm in [6.0, 8.0, 10.0] {
+        let scene = Scene::flat(2.0, 1.0, mm / 1000.0);
+        let p = steel();
+        let bleed = calibrate(&p, &scene, EdgeSide::Right);
+        for seed in SEEDS {
+            let e = protocol_on(&scene, &p, bleed, EdgeSide::Right, seed);
+            let (par, skew) = (rmse(&e.parallel) * 1e3, rmse(&e.skew).to_degrees());
+            let line = format!(
+                "{mm} mm (seed {seed}): parallel {par:.2} mm, skew {skew:.3}°, {} refused, edge \
+                 ahead (1.4 m away) in {} frames, worst {:.1} mm",
+                e.refused,
+                e.perpendicular.len(),
+                e.worst_reported * 1e3
+            );
+            println!("{line}");
+            // The raster ends where a thin plate stops standing out of the noise, so fewer rows
+            // and a shorter lever: the skew is looser than on 12 mm.
+            assert!(e.refused <= 2, "{line}");
+            assert!(par <= 1.3, "{line}");
+            assert!(skew <= 0.2, "{line}");
+            assert!(e.worst_reported <= 0.018, "{line}");
+        }
+    }
+}
+
+#[test]
+fn the_per_pixel_stress_profiles_are_refused_or_within_20_mm() {
+    let scene = paper_plate();
+    for p in profile::PROFILES.iter().filter(|p| p.per_pixel()) {
+        for seed in SEEDS {
+            let e = protocol_on(&scene, p, EdgeBleed::default(), EdgeSide::Right, seed);
+            assert!(
+                e.worst_reported <= 0.020,
+                "{} seed {seed}: a reported error of {:.1} mm",
+                p.name,
+                e.worst_reported * 1e3
+            );
+        }
+    }
+}
