@@ -52,8 +52,11 @@ impl<'a> View<'a> {
         if !(p.z > 0.0 && p.z <= self.camera.max_range) {
             return false;
         }
+        // The D435's depth is referenced to its left imager: a band on the image's left, f·B/Z
+        // pixels wide, is seen by that imager only and has no depth.
+        let band = self.camera.intrinsics.fx * planner_sdk::camera::D435_BASELINE / p.z;
         match self.camera.intrinsics.project(&p) {
-            Some((u, v)) => self.camera.intrinsics.contains(u, v),
+            Some((u, v)) => self.camera.intrinsics.contains(u, v) && u >= band,
             None => false,
         }
     }

@@ -327,12 +327,14 @@ pub fn level(
     }
     let residual = (ss / cnt.max(1) as f64).sqrt();
     // The band clips the scatter at about 3 σ, which the law's figure is not: a ratio, not a
-    // measurement of the noise, but it tells very low light from ordinary light.
-    let noise = if expected > 0.0 {
-        (residual / (expected / cnt.max(1) as f64).sqrt()).clamp(1.0, 4.0)
+    // measurement of the noise, but it tells very low light (half as noisy again and more)
+    // from ordinary light, which is what the planner planned with.
+    let ratio = if expected > 0.0 {
+        residual / (expected / cnt.max(1) as f64).sqrt()
     } else {
         1.0
     };
+    let noise = if ratio > 1.5 { ratio.min(4.0) } else { 1.0 };
     // Distance of the camera centre above the plane: the camera height for the plate, one
     // thickness more for the floor.
     let mut dist = nrm.dot(&c.coords) + off;

@@ -199,13 +199,19 @@ impl DepthEdge {
         frame: &DepthFrame<'_>,
         window: (f64, f64),
         side: f64,
-        parallel_distance: f64,
+        followed: &fit::LineFit,
     ) -> Option<f64> {
         let cfg = &self.cfg;
         // Across as much of the edge ahead as the view gives, short of the followed edge: its
         // steps are far apart at range, and their errors average out only over many columns.
         let half = cfg.ahead_half_width_mm / 1000.0;
-        let near_edge = (parallel_distance - 0.03).max(0.0).min(half);
+        // The followed edge, y = a + b·x, comes nearer the axis across the window when the
+        // crawler is skewed: kept 50 mm clear of wherever it lies there.
+        let nearest = [window.0, window.1]
+            .iter()
+            .map(|&x| (followed.a + followed.b * x).abs())
+            .fold(f64::INFINITY, f64::min);
+        let near_edge = (nearest - 0.05).max(0.0).min(half);
         let (y0, y1) = if side > 0.0 {
             (-half, near_edge)
         } else {
@@ -293,7 +299,9 @@ impl DepthEdge {
         let d = f.distance();
         let depth =
             (lv.rotation.transpose() * (Point3::new(d, 0.0, lv.surface_z(d)) - lv.centre)).z;
-        (depth <= scan::checkable_to(lv)
+        // Nor where the scans would run past the camera's range (the end of the depth, not
+        // the plate's, would be taken for the step).
+        (depth <= scan::checkable_to(lv).min(0.85 * lv.max_range)
             && f.inliers >= cfg.min_ahead_points
             && 2 * f.inliers >= self.points.len()
             && standard_error <= cfg.max_ahead_error_mm / 1000.0)
@@ -405,15 +413,15 @@ impl DepthEdge {
         quality.edge_points = line.inliers as u32;
         quality.line_residual = line.residual;
         if cfg.mode == Mode::Robust {
-            // An edge seen far off is jagged by a pixel or so of bleed at centimetres a pixel:
-            // the residual allowed grows with the points' mean footprint.
+            // An edge seen far off is jagged by a pixel or so of bleed, and more of noise, at
+            // millimetres a pixel: the residual allowed grows with the points' mean footprint.
             let footprint = if self.points.is_empty() {
                 0.0
             } else {
                 self.points.iter().map(|p| p.2.sqrt().recip()).sum::<f64>()
                     / self.points.len() as f64
             };
-            let max_res = (cfg.max_line_residual_mm / 1000.0).max(2.0 * footprint);
+            let max_res = (cfg.max_line_residual_mm / 1000.0).max(3.0 * footprint);
             if missing_fraction > cfg.max_missing_fraction {
                 return refuse(
                     format!(
@@ -446,7 +454,7 @@ impl DepthEdge {
                     format!(
                         "edge line residual {:.1} mm > {:.1} mm",
                         line.residual * 1000.0,
-                        cfg.max_line_residual_mm
+                        max_res * 1000.0
                     ),
                     Some(quality),
                 );
@@ -482,7 +490,7 @@ impl DepthEdge {
             None => (0.2, far),
         };
         let perpendicular_distance = match cfg.mode {
-            Mode::Robust => self.ahead_robust(lv, frame, window, side, parallel_distance),
+            Mode::Robust => self.ahead_robust(lv, frame, window, side, &line),
             Mode::Paper => {
                 let (w, h) = (lv.k.width as usize, lv.k.height as usize);
                 let y0 = cfg.perpendicular_start_mm / 1000.0;
