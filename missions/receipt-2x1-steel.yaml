@@ -36,8 +36,8 @@ crawler:
     # How far this camera sees the plate reach beyond its edges, px: measured once with
     # planner calibrate (docs/localization.md); these are the simulated reference D435's.
     edge_bleed:
-      right: {along_rows_px: 1.379, along_columns_px: 1.037, uncertainty_px: 0.047, frames: 60}
-      left: {along_rows_px: 0.043, along_columns_px: 1.090, uncertainty_px: 0.035, frames: 60}
+      right: {along_rows_px: 1.519, along_columns_px: 0.996, uncertainty_px: 0.101, outward_mm: -0.14, frames: 60}
+      left: {along_rows_px: 0.145, along_columns_px: 1.023, uncertainty_px: 0.058, outward_mm: -0.08, frames: 60}
 
 localization:
   plugin: depth-edge

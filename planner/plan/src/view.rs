@@ -203,6 +203,7 @@ mod tests {
                 roll: 0.0,
             },
             max_range: 2.0,
+            edge_bleed: Default::default(),
         }
     }
 

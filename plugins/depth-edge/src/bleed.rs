@@ -79,17 +79,17 @@ impl Bleed {
 /// the same way and its figures go in its camera file or mission.
 pub const REFERENCE: EdgeBleed = EdgeBleed {
     right: Bleed {
-        along_rows_px: 1.379,
-        along_columns_px: 1.037,
-        uncertainty_px: 0.047,
-        outward_mm: 0.0,
+        along_rows_px: 1.519,
+        along_columns_px: 0.996,
+        uncertainty_px: 0.101,
+        outward_mm: -0.14,
         frames: 60,
     },
     left: Bleed {
-        along_rows_px: 0.043,
-        along_columns_px: 1.090,
-        uncertainty_px: 0.035,
-        outward_mm: 0.0,
+        along_rows_px: 0.145,
+        along_columns_px: 1.023,
+        uncertainty_px: 0.058,
+        outward_mm: -0.08,
         frames: 60,
     },
 };

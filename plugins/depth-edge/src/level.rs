@@ -161,6 +161,10 @@ pub struct LevelFailure {
     pub residual: Option<f64>,
 }
 
+/// Least bow modelled, m⁻¹: the plate top 4 mm off its tangent plane 1 m ahead (a flat
+/// plate's depth, quantised to the millimetre, fits a bow of about half that).
+const MIN_BOW: f64 = 0.004;
+
 /// A fixed stream of sample triplets, so that a frame always levels the same way.
 fn triplet(i: usize, n: usize) -> (usize, usize, usize) {
     let mut x = (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03;
@@ -220,7 +224,7 @@ pub fn level(
             }
             // A tighter band than the pixels' own: a plane tilted across the edge, half on the
             // plate and half on the floor a thin plate's thickness below, must not fit.
-            let band = (3.0 * lv.sigma(z)).max(0.0015).min(0.3 * thickness);
+            let band = lv.band(z).min(0.3 * thickness);
             samples.push((lv.point(u as f64, v as f64, z), band));
         }
     }
@@ -276,31 +280,68 @@ pub fn level(
             residual: None,
         });
     }
-    // Least squares z = a + b·x + c·y + e·x² on the inliers, twice: the second time on the
-    // inliers of the first fit, which a bowed plate's far part rejoins.
-    let fit = |inlier: &dyn Fn(&Point3, f64) -> bool| {
+    // Least squares z = a + b·x + c·y (+ e·x² for a bow) on the inliers, twice: the second
+    // time on the inliers of the first fit, which a bowed plate's far part rejoins.
+    let fit = |bow: bool, inlier: &dyn Fn(&Point3, f64) -> bool| {
         let mut m = Matrix4::zeros();
         let mut rhs = Vector4::zeros();
         for (p, band) in samples.iter() {
             if inlier(p, *band) {
-                let row = Vector4::new(1.0, p.x, p.y, p.x * p.x);
+                let row = Vector4::new(1.0, p.x, p.y, if bow { p.x * p.x } else { 0.0 });
                 m += row * row.transpose();
                 rhs += row * p.z;
             }
         }
+        if !bow {
+            m[(3, 3)] = 1.0;
+        }
         m.lu().solve(&rhs)
     };
-    let first = fit(&|p: &Point3, band: f64| (nrm.dot(&p.coords) + off).abs() <= band);
-    let coef4 = first
+    let rms = |q: &Vector4| {
+        let (mut ss, mut n) = (0.0, 0usize);
+        for (p, band) in samples.iter() {
+            let d = p.z - (q[0] + q[1] * p.x + q[2] * p.y + q[3] * p.x * p.x);
+            if d.abs() <= *band {
+                ss += d * d;
+                n += 1;
+            }
+        }
+        (ss / n.max(1) as f64).sqrt()
+    };
+    let refit = |bow: bool| {
+        fit(bow, &|p: &Point3, band: f64| {
+            (nrm.dot(&p.coords) + off).abs() <= band
+        })
         .and_then(|q| {
-            fit(&|p: &Point3, band: f64| {
+            fit(bow, &|p: &Point3, band: f64| {
                 (p.z - (q[0] + q[1] * p.x + q[2] * p.y + q[3] * p.x * p.x)).abs() <= band
             })
         })
-        .ok_or_else(|| LevelFailure {
-            reason: "plate plane is degenerate".into(),
-            residual: None,
-        })?;
+    };
+    let degenerate = || LevelFailure {
+        reason: "plate plane is degenerate".into(),
+        residual: None,
+    };
+    let flat = refit(false).ok_or_else(degenerate)?;
+    // The bow term only where the plate is bowed: four times its standard error, and at least
+    // MIN_BOW. Left free on a flat plate it would trade the pitch for noise.
+    // The standard error of the bow term, from the normal matrix of its fit's inliers.
+    let bow_error = |q: &Vector4| {
+        let mut m = Matrix4::zeros();
+        for (p, band) in samples.iter() {
+            let d = p.z - (q[0] + q[1] * p.x + q[2] * p.y + q[3] * p.x * p.x);
+            if d.abs() <= *band {
+                let row = Vector4::new(1.0, p.x, p.y, p.x * p.x);
+                m += row * row.transpose();
+            }
+        }
+        m.try_inverse()
+            .map_or(f64::INFINITY, |inv| rms(q) * inv[(3, 3)].max(0.0).sqrt())
+    };
+    let coef4 = match refit(true) {
+        Some(bowed) if bowed[3].abs() > MIN_BOW.max(4.0 * bow_error(&bowed)) => bowed,
+        _ => flat,
+    };
     // A bow beyond any flatness tolerance is not a bow: taken as the fit's noise.
     let curvature = if coef4[3].abs() <= 0.05 {
         coef4[3]
