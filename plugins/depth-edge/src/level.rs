@@ -50,6 +50,8 @@ pub struct Levelled {
     pub pitch: f64,
     /// The camera's real roll found by levelling, radians.
     pub roll: f64,
+    /// Furthest depth of the plate the levelling saw, m: a bow is known no further.
+    pub fitted_to: f64,
     /// This frame's depth noise against the D435's ordinary law (1: as the law says; 2: twice
     /// it, as in very low light), from the plate plane's residual; never below 1.
     pub noise: f64,
@@ -204,6 +206,7 @@ pub fn level(
         pitch: mount.pitch,
         roll: mount.roll,
         noise: 1.0,
+        fitted_to: 0.0,
     };
     // A sparse grid over the lower part of the image, where the plate near the crawler is.
     samples.clear();
@@ -417,6 +420,7 @@ pub fn level(
     lv.curvature = curvature;
     lv.residual = residual;
     lv.noise = noise;
+    lv.fitted_to = near;
     lv.tilt = tilt;
     Ok(lv)
 }
@@ -451,6 +455,7 @@ mod tests {
             pitch: m.pitch,
             roll: 0.0,
             noise: 1.0,
+            fitted_to: 2.0,
         }
     }
 

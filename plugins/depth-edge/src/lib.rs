@@ -301,7 +301,13 @@ impl DepthEdge {
             (lv.rotation.transpose() * (Point3::new(d, 0.0, lv.surface_z(d)) - lv.centre)).z;
         // Nor where the scans would run past the camera's range (the end of the depth, not
         // the plate's, would be taken for the step).
-        (depth <= scan::checkable_to(lv).min(0.85 * lv.max_range)
+        // And, on a bowed plate, not beyond where the bow was measured.
+        let known = if lv.curvature != 0.0 {
+            lv.fitted_to
+        } else {
+            f64::INFINITY
+        };
+        (depth <= scan::checkable_to(lv).min(0.85 * lv.max_range).min(known)
             && f.inliers >= cfg.min_ahead_points
             && 2 * f.inliers >= self.points.len()
             && standard_error <= cfg.max_ahead_error_mm / 1000.0)
