@@ -165,7 +165,7 @@ pub struct LevelFailure {
 
 /// Least bow modelled, m⁻¹: the plate top 4 mm off its tangent plane 1 m ahead (a flat
 /// plate's depth, quantised to the millimetre, fits a bow of about half that).
-const MIN_BOW: f64 = 0.004;
+pub const MIN_BOW: f64 = 0.004;
 
 /// A fixed stream of sample triplets, so that a frame always levels the same way.
 fn triplet(i: usize, n: usize) -> (usize, usize, usize) {

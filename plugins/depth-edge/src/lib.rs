@@ -301,13 +301,18 @@ impl DepthEdge {
             (lv.rotation.transpose() * (Point3::new(d, 0.0, lv.surface_z(d)) - lv.centre)).z;
         // Nor where the scans would run past the camera's range (the end of the depth, not
         // the plate's, would be taken for the step).
-        // And, on a bowed plate, not beyond where the bow was measured.
-        let known = if lv.curvature != 0.0 {
-            lv.fitted_to
-        } else {
+        // And not where the plate's bow could move it 10 mm: beyond where the levelling saw
+        // the plate, a bow too slight to be found there (level::MIN_BOW) lowers the top by
+        // MIN_BOW·(d² − x²), which moves the edge found by that over the ray's slope.
+        let h = lv.centre.z - lv.plate_z;
+        let x_fit = (lv.fitted_to * lv.fitted_to - h * h).max(0.0).sqrt();
+        let bow_error = if lv.curvature != 0.0 && d > x_fit {
             f64::INFINITY
+        } else {
+            level::MIN_BOW * (d * d - x_fit * x_fit).max(0.0) * d / h.max(0.05)
         };
-        (depth <= scan::checkable_to(lv).min(0.85 * lv.max_range).min(known)
+        (depth <= scan::checkable_to(lv).min(0.85 * lv.max_range)
+            && bow_error <= 0.010
             && f.inliers >= cfg.min_ahead_points
             && 2 * f.inliers >= self.points.len()
             && standard_error <= cfg.max_ahead_error_mm / 1000.0)

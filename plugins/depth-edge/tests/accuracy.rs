@@ -31,15 +31,12 @@ fn robust_mode_meets_the_targets_on_steel_at_240_lux() {
             "seed {seed}: skew {:.3}°",
             rmse(&e.skew).to_degrees()
         );
+        // 1.4 m off, a bow of the plate too slight to be found where it was seen could move the
+        // edge ahead by more than 10 mm: not vouched for.
         assert!(
-            e.perpendicular.len() >= 16,
-            "seed {seed}: edge ahead found in {} of 20",
+            e.perpendicular.is_empty(),
+            "seed {seed}: edge ahead reported in {} of 20 frames 1.4 m off",
             e.perpendicular.len()
-        );
-        assert!(
-            rmse(&e.perpendicular) * 1e3 <= 0.8 * 10.0,
-            "seed {seed}: ahead {:.2} mm",
-            rmse(&e.perpendicular) * 1e3
         );
     }
 }
