@@ -33,7 +33,10 @@ probe:
   frequency_mhz: 2.25
   element_mm: 38
   footprint_width_mm: 28
-  y_mm: -200
+  # The probe arm on the crawler's left: the middle body line is then driven with its edge on
+  # the right, where the camera reaches 1.33 m (the D435's left band with no depth costs its
+  # left side 50 mm of reach).
+  y_mm: 200
 
 start:
   edge: south

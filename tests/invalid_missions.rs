@@ -110,7 +110,7 @@ fn implausible_numbers_are_refused_with_their_line_and_range() {
         (
             "footprint_width_mm: 30",
             "footprint_width_mm: 1e-308",
-            ":50:",
+            ":55:",
             "probe.footprint_width_mm = 1e-308: must lie in [1, 500] mm",
         ),
         (
@@ -128,7 +128,7 @@ fn implausible_numbers_are_refused_with_their_line_and_range() {
         (
             "  complete_loss_percent: 95",
             "  complete_loss_percent: 95\n  group_within_mm: 5000",
-            ":79:",
+            ":84:",
             "acceptance.group_within_mm = 5000: must lie in [0, 1000] mm",
         ),
         (
@@ -140,43 +140,43 @@ fn implausible_numbers_are_refused_with_their_line_and_range() {
         (
             "gauge_dwell_s: 3",
             "gauge_dwell_s: 1e308",
-            ":55:",
+            ":60:",
             "probe.gauge_dwell_s = 1e308: must lie in [0, 60] seconds",
         ),
         (
             "rate_hz: 10",
             "rate_hz: 1e-300",
-            ":61:",
+            ":66:",
             "control.rate_hz = 1e-300: must lie in [1, 200] Hz",
         ),
         (
             "set_speed_mm_s: 40",
             "set_speed_mm_s: 0.001",
-            ":59:",
+            ":64:",
             "control.set_speed_mm_s = 0.001: must lie in [1, 2000] mm/s",
         ),
         (
             "config: {mode: robust}",
             "config: {mode: robust}\n  reach_mm: 0.001",
-            ":40:",
+            ":45:",
             "localization.reach_mm = 0.001: must lie in [50, 10000] mm",
         ),
         (
             "stop_after_refused_frames: 15",
             "stop_after_refused_frames: 4294967295",
-            ":66:",
+            ":71:",
             "must be at most 100 frames",
         ),
         (
             "kp_mm_s_per_deg: 15",
             "kp_mm_s_per_deg: 0",
-            ":60:",
+            ":65:",
             "cannot hold a line: a 5 % motor mismatch at 40 mm/s would leave an unbounded drift",
         ),
         (
             "kp_mm_s_per_deg: 15",
             "kp_mm_s_per_deg: 60",
-            ":60:",
+            ":65:",
             "too high for a 200 mm track at 10 Hz",
         ),
         (
@@ -212,7 +212,7 @@ fn implausible_numbers_are_refused_with_their_line_and_range() {
     let cases = cases.into_iter().chain([(
         "config: {mode: robust}",
         deep.as_str(),
-        ":39:",
+        ":44:",
         "nested deeper than 64 levels",
     )]);
     for (i, (from, to, line, text)) in cases.enumerate() {

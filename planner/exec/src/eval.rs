@@ -26,6 +26,8 @@ pub struct StaticRow {
     pub skew_deg: f64,
     /// RMSE of the distance ahead, mm (over the frames that have one).
     pub ahead_mm: f64,
+    /// Frames that reported the distance ahead.
+    pub ahead_frames: usize,
     /// Frames refused of the 20.
     pub refused: usize,
 }
@@ -161,6 +163,7 @@ pub fn static_protocol_with(
         edge_mm: rms(&e) * 1e3,
         skew_deg: rms(&s).to_degrees(),
         ahead_mm: rms(&a) * 1e3,
+        ahead_frames: a.len(),
         refused,
     }
 }
@@ -182,6 +185,9 @@ pub struct DynamicRow {
     pub completed: bool,
 }
 
+/// The profile the dynamic test runs on (the mission's default).
+pub const DYNAMIC_PROFILE: &str = "steel-240lux";
+
 const DYNAMIC_MISSION: &str = "
 plate: {id: PAPER, length_mm: 2000, width_mm: 1000, thickness_mm: 12, material: steel}
 pattern: {preset: receipt-grid, line_ratios: [0.5], gauge_ratios: []}
@@ -196,7 +202,17 @@ pub fn dynamic_test(mode: Mode, fusion: FusionMode, seed: u64, work: &Path) -> D
         .expect("the dynamic test's mission is valid");
     m.control.fusion = fusion;
     m.simulation.seed = seed;
-    m.localization.plugin.config = serde_json::json!({"mode": match mode { Mode::Robust => "robust", Mode::Paper => "paper" }});
+    // The robust mode's camera calibrated on the rig first, as a user would; the paper's
+    // algorithm knows no calibration.
+    m.localization.plugin.config = match mode {
+        Mode::Robust => {
+            let profile = planner_scene::profile::by_name(DYNAMIC_PROFILE)
+                .expect("the dynamic test's profile is known");
+            let bleed = calibrate_rig(&profile, &paper_plate(), seed);
+            serde_json::json!({"mode": "robust", "edge_bleed": bleed})
+        }
+        Mode::Paper => serde_json::json!({"mode": "paper"}),
+    };
     let mut plan: Plan = planner_plan::plan(&m);
     let start = m.start.pose.point();
     plan.legs = vec![PlannedLeg {

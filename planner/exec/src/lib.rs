@@ -60,8 +60,9 @@ const SIMULATED_STALL: Duration = Duration::from_secs(5);
 const MOST_FRAMES_REFUSED: Real = 0.5;
 
 /// Past this distance beyond its raster start the edge ahead leaves too little plate for the
-/// parallel-edge raster (100 mm of raster plus 20 mm short of the edge), m.
-const BLIND_MARGIN: Real = 0.12;
+/// parallel-edge raster (180 mm of raster plus 20 mm short of the edge: nearer, a left edge's
+/// rows fall towards the image's left band and a thick plate's corner hides the floor), m.
+const BLIND_MARGIN: Real = 0.2;
 
 /// Why a run ended: its kind, as `summary.json` and the log write it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

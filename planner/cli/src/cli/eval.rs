@@ -17,7 +17,8 @@ pub struct Args {
 enum Test {
     /// The static protocol: 20 placements near 200 mm / 1400 mm per noise profile (Table 4).
     Static {
-        /// Only this profile (default: all).
+        /// Only this profile (default: the calibrated stereo ones; a `-per-pixel` stress
+        /// profile by name).
         #[arg(long)]
         profile: Option<String>,
         /// Seed of the placements and noise.
@@ -46,8 +47,13 @@ pub fn run(a: Args) -> Result<ExitCode> {
                         profile::names().join(", ")
                     ),
                 },
-                None => profile::PROFILES.to_vec(),
+                None => profile::calibrated().collect(),
             };
+            super::out(
+                "The paper rig on the simulator: its camera 1.5 mm off its nominal mount (fitted), \
+                 the robust mode's camera calibrated first (planner calibrate); Table 4's real \
+                 figures beside.",
+            )?;
             super::out(&format!(
                 "{:<18} {:<7} {:>9} {:>9} {:>10} {:>8} {:>9} {:>8}   paper (Z / Y / edge / skew)",
                 "profile", "mode", "Z-noise", "Y-noise", "edge RMSE", "skew", "ahead", "refused"
@@ -61,9 +67,14 @@ pub fn run(a: Args) -> Result<ExitCode> {
                     let figures = if r.refused == 20 {
                         format!("{:>9} {:>9} {:>10} {:>8} {:>9}", "-", "-", "-", "-", "-")
                     } else {
+                        let ahead = if r.ahead_frames == 0 {
+                            format!("{:>9}", "refused")
+                        } else {
+                            format!("{:>6.1} mm", r.ahead_mm)
+                        };
                         format!(
-                            "{:>6.1} mm {:>6.1} mm {:>7.1} mm {:>7.2}° {:>6.1} mm",
-                            r.z_noise_mm, r.y_noise_mm, r.edge_mm, r.skew_deg, r.ahead_mm
+                            "{:>6.1} mm {:>6.1} mm {:>7.1} mm {:>7.2}° {ahead}",
+                            r.z_noise_mm, r.y_noise_mm, r.edge_mm, r.skew_deg
                         )
                     };
                     let mode_name = if mode == Mode::Robust {
@@ -90,6 +101,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 bail!("--runs must be at least 1");
             }
             let work = std::env::temp_dir().join(format!("planner-eval-{}", std::process::id()));
+            super::out(&format!(
+                "Section IV.B on the simulator: profile {} (the calibrated stereo model), 1 m at \
+                 200 mm from the edge, {runs} run(s) averaged",
+                eval::DYNAMIC_PROFILE
+            ))?;
             super::out(&format!(
                 "{:<30} {:>20} {:>12} {:>11} {:>10}",
                 "configuration", "true error mean ± sd", "mean |error|", "edge RMSE", "skew RMSE"
