@@ -25,6 +25,9 @@ localization:
   # spans 2–3 cm of plate: under 30 rows in all. A 40 mm step stands far out of the noise
   # there, so fewer edge points than the default 40 will do.
   config: {min_edge_points: 20}
+  # Such a leg's raster starts 1.24 m ahead: its last 1.2 m before the edge ahead (where the
+  # stop is) are driven on odometry and the fused heading.
+  max_dead_reckoning_mm: 1500
 
 probe:
   plugin: sim-ut

@@ -216,8 +216,10 @@ mod tests {
         let v = View::new(&cam);
         let hw = v.half_width(0.27, EdgeSide::Right);
         assert!((hw - 0.3389).abs() < 2e-3, "{hw}");
-        // Pixel centres run 0..847 about ppx = 424: the left border is one pixel (~0.8 mm) nearer.
-        assert!((v.half_width(0.27, EdgeSide::Left) - hw).abs() < 2e-3);
+        // On the left the D435's depth starts f·B/Z = 426·0.05/Z px in from the border: at
+        // u = 21.3/Z the lateral reach is (424 − 21.3/Z)/426·Z = 424/426·Z − 0.05 m.
+        let left = v.half_width(0.27, EdgeSide::Left);
+        assert!((left - (hw - 0.05)).abs() < 2e-3, "{left}");
     }
 
     #[test]

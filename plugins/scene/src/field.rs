@@ -11,9 +11,12 @@ use std::sync::{Arc, Mutex};
 
 /// Fields already made, by kind and setting: every renderer of a process shares them (each
 /// samples at offsets from its own seed), so a test that makes a hundred renderers blurs once.
-static MADE: Mutex<Vec<((u8, u64, u64), Arc<Vec<f32>>)>> = Mutex::new(Vec::new());
+static MADE: Mutex<Vec<(FieldKey, Arc<Vec<f32>>)>> = Mutex::new(Vec::new());
 
-fn shared(key: (u8, u64, u64), make: impl FnOnce() -> Vec<f32>) -> Arc<Vec<f32>> {
+/// A made field's kind and setting (the setting's bits).
+type FieldKey = (u8, u64, u64);
+
+fn shared(key: FieldKey, make: impl FnOnce() -> Vec<f32>) -> Arc<Vec<f32>> {
     let mut made = MADE.lock().unwrap_or_else(|e| e.into_inner());
     if let Some((_, f)) = made.iter().find(|(k, _)| *k == key) {
         return f.clone();

@@ -27,6 +27,9 @@ const PLATE: u8 = 1;
 const COS_50: f32 = 0.642_787_6;
 const COS_70: f32 = 0.342_020_14;
 
+/// The hole mask's setting: share and blob size.
+type HoleKey = (f64, f64);
+
 /// Ray-casts depth frames.
 #[derive(Debug, Clone)]
 pub struct Renderer {
@@ -48,7 +51,7 @@ pub struct Renderer {
     normals: Vec<f32>,
     uniforms: Vec<u32>,
     field: Option<(f64, Arc<Vec<f32>>)>,
-    holes: Option<((f64, f64), Arc<Vec<u8>>)>,
+    holes: Option<(HoleKey, Arc<Vec<u8>>)>,
     hole_offset: (i32, i32),
 }
 
@@ -424,10 +427,7 @@ impl Renderer {
         self.fields(profile);
         let k = shot.intrinsics;
         let (w, h) = (k.width as usize, k.height as usize);
-        assert!(
-            w < TABLE && w < FIELD_WIDTH,
-            "image rows of {w} pixels are too long"
-        );
+        assert!(w < FIELD_WIDTH, "image rows of {w} pixels are too long");
         // Every pixel is written by its row pass: no clearing.
         out.resize(w * h, 0);
         self.label.resize(w * h, FLOOR);
