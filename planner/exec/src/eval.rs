@@ -5,7 +5,9 @@ use crate::{RunOptions, backends, clock::SimClock, records::Recorder};
 use planner_depth_edge::{Config, DepthEdge, EdgeBleed, EdgeTruth, Mode, bleed};
 use planner_mission::file::FusionMode;
 use planner_plan::plan::{Plan, PlannedLeg};
-use planner_scene::{Profile, Renderer, Scene, paper_plate, placements, reference_mount};
+use planner_scene::{
+    Placement, Profile, Renderer, Scene, paper_plate, placements, reference_mount,
+};
 use planner_sdk::math::Point2;
 use planner_sdk::{
     DepthFrame, EdgeSide, Guidance, Intrinsics, LegKind, Localization, LocalizationContext,
@@ -72,16 +74,21 @@ pub fn static_protocol(profile: &Profile, mode: Mode, seed: u64) -> StaticRow {
     static_protocol_with(profile, &cfg, &paper_plate(), seed)
 }
 
-/// The rig's camera bleed (right edge) measured on 30 placements (seeded apart from the
-/// protocol's); none when the frames do not allow it (polished aluminium).
-pub fn calibrate_rig(profile: &Profile, scene: &Scene, seed: u64) -> EdgeBleed {
+/// Renders `n` placements of the paper rig on `scene` (placements from `seed`, noise from
+/// `noise_seed`; the camera truly `RIG_CAMERA_OFFSET` off its mount) and hands each frame, as
+/// the localizer is to see it, with its placement to `each`.
+fn on_rig(
+    profile: &Profile,
+    scene: &Scene,
+    (seed, noise_seed): (u64, u64),
+    n: usize,
+    mut each: impl FnMut(&DepthFrame<'_>, &LocalizationContext<'_>, &Placement),
+) {
     let mount = reference_mount();
     let k = Intrinsics::D435_848X480;
-    let mut loc = DepthEdge::new(Config::default());
-    let mut r = Renderer::new(seed ^ 0xCA11);
+    let mut r = Renderer::new(noise_seed);
     let mut data = Vec::new();
-    let mut residuals = Vec::new();
-    for p in placements(scene, &mount, k, EdgeSide::Right, seed ^ 0xCA11, 30) {
+    for p in placements(scene, &mount, k, EdgeSide::Right, seed, n) {
         let mut shot = p.shot;
         shot.mount.position.y += RIG_CAMERA_OFFSET;
         r.render(scene, &shot, profile, &mut data);
@@ -97,13 +104,29 @@ pub fn calibrate_rig(profile: &Profile, scene: &Scene, seed: u64) -> EdgeBleed {
             raster_start: None,
             previous: None,
         };
-        let t = EdgeTruth {
-            parallel_distance: p.truth.parallel_distance,
-            skew: p.truth.skew,
-            perpendicular_distance: Some(p.truth.perpendicular_distance),
-        };
-        residuals.extend(loc.bleed_residuals(&frame, &ctx, &t));
+        each(&frame, &ctx, &p);
     }
+}
+
+/// The rig's camera bleed (right edge) measured on 30 placements (seeded apart from the
+/// protocol's); none when the frames do not allow it (polished aluminium).
+pub fn calibrate_rig(profile: &Profile, scene: &Scene, seed: u64) -> EdgeBleed {
+    let mut loc = DepthEdge::new(Config::default());
+    let mut residuals = Vec::new();
+    on_rig(
+        profile,
+        scene,
+        (seed ^ 0xCA11, seed ^ 0xCA11),
+        30,
+        |frame, ctx, p| {
+            let t = EdgeTruth {
+                parallel_distance: p.truth.parallel_distance,
+                skew: p.truth.skew,
+                perpendicular_distance: Some(p.truth.perpendicular_distance),
+            };
+            residuals.extend(loc.bleed_residuals(frame, ctx, &t));
+        },
+    );
     bleed::estimate(&residuals).map_or(EdgeBleed::default(), |right| EdgeBleed {
         right,
         ..EdgeBleed::default()
@@ -117,46 +140,31 @@ pub fn static_protocol_with(
     scene: &Scene,
     seed: u64,
 ) -> StaticRow {
-    let scene = *scene;
-    let mount = reference_mount();
-    let k = Intrinsics::D435_848X480;
-    let cfg = cfg.clone();
     let mut loc = DepthEdge::new(cfg.clone());
-    let mut r = Renderer::new(seed ^ 0xA5A5);
-    let mut data = Vec::new();
     let (mut z, mut y, mut e, mut s, mut a, mut refused) =
         (vec![], vec![], vec![], vec![], vec![], 0);
-    for p in placements(&scene, &mount, k, EdgeSide::Right, seed, 20) {
-        let mut shot = p.shot;
-        shot.mount.position.y += RIG_CAMERA_OFFSET;
-        r.render(&scene, &shot, profile, &mut data);
-        let frame = DepthFrame {
-            data: &data,
-            intrinsics: &k,
-            time_s: 0.0,
-        };
-        let ctx = LocalizationContext {
-            mount: &mount,
-            plate_thickness: scene.thickness,
-            edge_side: EdgeSide::Right,
-            raster_start: None,
-            previous: None,
-        };
-        if let Some(n) = planner_depth_edge::plate_z_noise(&frame, &ctx, &cfg) {
-            z.push(n);
-        }
-        match loc.localize(&frame, &ctx) {
-            Ok(Localization::Estimate(est)) => {
-                y.push(est.quality.line_residual);
-                e.push(est.parallel_distance - p.truth.parallel_distance);
-                s.push(est.skew - p.truth.skew);
-                if let Some(d) = est.perpendicular_distance {
-                    a.push(d - p.truth.perpendicular_distance);
-                }
+    on_rig(
+        profile,
+        scene,
+        (seed, seed ^ 0xA5A5),
+        20,
+        |frame, ctx, p| {
+            if let Some(n) = planner_depth_edge::plate_z_noise(frame, ctx, cfg) {
+                z.push(n);
             }
-            _ => refused += 1,
-        }
-    }
+            match loc.localize(frame, ctx) {
+                Ok(Localization::Estimate(est)) => {
+                    y.push(est.quality.line_residual);
+                    e.push(est.parallel_distance - p.truth.parallel_distance);
+                    s.push(est.skew - p.truth.skew);
+                    if let Some(d) = est.perpendicular_distance {
+                        a.push(d - p.truth.perpendicular_distance);
+                    }
+                }
+                _ => refused += 1,
+            }
+        },
+    );
     StaticRow {
         z_noise_mm: rms(&z) * 1e3,
         y_noise_mm: rms(&y) * 1e3,

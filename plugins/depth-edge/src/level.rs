@@ -75,6 +75,11 @@ impl Levelled {
         self.plate_z + self.curvature * x * x
     }
 
+    /// Optical depth of the plate top `x` ahead on the crawler's axis, m.
+    pub fn depth_ahead(&self, x: f64) -> f64 {
+        (self.rotation.transpose() * (Point3::new(x, 0.0, self.surface_z(x)) - self.centre)).z
+    }
+
     /// Half-width of the plate band at depth `z`: three sigma, at least 2 mm, and never more
     /// than 45 % of the thickness so the floor stays out.
     pub fn band(&self, z: f64) -> f64 {

@@ -46,9 +46,8 @@ pub struct DepthEdge {
     cfg: Config,
     samples: Vec<(Point3, f64)>,
     points: Vec<(f64, f64, f64)>,
-    /// The edge points found, in the image: (u, v) with the scan's outward step.
-    image: Vec<(f64, f64)>,
-    /// The last frame's edge points in the image, kept for calibration: parallel, then ahead.
+    /// The last frame's edge points as found in the image (u, v), before the bleed is taken
+    /// off (calibration reads them): the parallel edge's, then the edge ahead's.
     image_parallel: Vec<(f64, f64)>,
     image_ahead: Vec<(f64, f64)>,
     /// Outward steps of the last frame's scans (parallel along u, ahead along v).
@@ -72,7 +71,6 @@ impl DepthEdge {
             cfg,
             samples: Vec::with_capacity(8192),
             points: Vec::with_capacity(1024),
-            image: Vec::with_capacity(1024),
             image_parallel: Vec::with_capacity(1024),
             image_ahead: Vec::with_capacity(1024),
             steps_out: (1.0, -1.0),
@@ -128,7 +126,7 @@ impl DepthEdge {
             });
         let search = cfg.search_mm / 1000.0;
         let mut seen = scan::Seen::default();
-        self.image.clear();
+        self.image_parallel.clear();
         let mut outward = 1.0;
         for v in 0..lv.k.height as usize {
             let Some((pc, _)) = lv.on_plate(lv.k.ppx, v as f64) else {
@@ -158,33 +156,32 @@ impl DepthEdge {
                 continue;
             };
             outward = step as f64;
-            self.image.push((ue, ve));
+            self.image_parallel.push((ue, ve));
         }
-        self.image_parallel.clear();
-        self.image_parallel.extend_from_slice(&self.image);
         self.steps_out.0 = outward;
         // Take the camera's bleed off each point along its row: the boundary's image slope
         // comes from a line through the points themselves (a straight edge on a plane images
         // as a straight line).
         let bleed = cfg.edge_bleed.for_sign(side);
+        let shift = if bleed.is_zero() {
+            0.0
+        } else {
+            self.points.clear();
+            self.points
+                .extend(self.image_parallel.iter().map(|&(u, v)| (v, u, 1.0)));
+            fit::robust_line(&self.points, 0.5, &mut self.scratch)
+                .map_or(0.0, |l| bleed.row_shift(l.b))
+        };
         self.points.clear();
-        self.points
-            .extend(self.image.iter().map(|&(u, v)| (v, u, 1.0)));
-        let image_line = fit::robust_line(&self.points, 0.5, &mut self.scratch);
-        let shift = image_line.map_or(0.0, |l| bleed.row_shift(l.b));
-        self.points.clear();
-        let add = |points: &mut Vec<(f64, f64, f64)>, u: f64, v: f64| {
-            if let Some((p, z)) = scan::edge_point(lv, u, v)
+        for &(ue, ve) in &self.image_parallel {
+            if let Some((p, z)) = scan::edge_point(lv, ue - outward * shift, ve)
                 && p.x >= x0
                 && p.x <= x1
                 && side * p.y > 0.0
             {
                 let footprint = z / lv.k.fx;
-                points.push((p.x, p.y, 1.0 / (footprint * footprint)));
+                self.points.push((p.x, p.y, 1.0 / (footprint * footprint)));
             }
-        };
-        for &(ue, ve) in &self.image {
-            add(&mut self.points, ue - outward * shift, ve);
         }
         let f = fit::robust_line(&self.points, 5e-4, &mut self.scratch);
         self.edge.clear();
@@ -235,7 +232,7 @@ impl DepthEdge {
         let n = (v_near - v_far).abs() as usize + 1;
         let step = if v_far <= v_near { -1 } else { 1 };
         let mut seen = scan::Seen::default();
-        self.image.clear();
+        self.image_ahead.clear();
         let mut u = u_lo.floor() as isize;
         while u as f64 <= u_hi {
             let start = (u, v_near.round() as isize);
@@ -249,27 +246,25 @@ impl DepthEdge {
                 &mut seen,
                 &mut self.steps,
             ) {
-                self.image.push(found);
+                self.image_ahead.push(found);
             }
             u += 2;
         }
-        self.image_ahead.clear();
-        self.image_ahead.extend_from_slice(&self.image);
         let outward = step as f64;
         self.steps_out.1 = outward;
         let bleed = cfg.edge_bleed.for_sign(side);
-        let shift = if bleed.is_zero() || self.image.len() < 2 {
+        let shift = if bleed.is_zero() || self.image_ahead.len() < 2 {
             0.0
         } else {
             self.points.clear();
             self.points
-                .extend(self.image.iter().map(|&(u, v)| (u, v, 1.0)));
+                .extend(self.image_ahead.iter().map(|&(u, v)| (u, v, 1.0)));
             fit::robust_line(&self.points, 0.5, &mut self.scratch)
                 .map_or(0.0, |l| bleed.column_shift(l.b))
         };
         self.points.clear();
         let mut along_sum = 0.0;
-        for &(ue, ve) in &self.image {
+        for &(ue, ve) in &self.image_ahead {
             let ve = ve - outward * shift;
             if let Some((p, z)) = scan::edge_point(lv, ue, ve)
                 && p.y >= y0
@@ -295,12 +290,11 @@ impl DepthEdge {
         // errors are correlated, so half the inliers count) within the limit, and most columns
         // agree with it.
         let standard_error = f.residual / (f.inliers as f64 / 2.0).sqrt();
-        // Nor beyond where its steps can be checked (the odd column nearer does not make it so).
-        let d = f.distance();
-        let depth =
-            (lv.rotation.transpose() * (Point3::new(d, 0.0, lv.surface_z(d)) - lv.centre)).z;
-        // Nor where the scans would run past the camera's range (the end of the depth, not
+        // Nor beyond where its steps can be checked (the odd column nearer does not make it
+        // so), nor where the scans would run past the camera's range (the end of the depth, not
         // the plate's, would be taken for the step).
+        let d = f.distance();
+        let depth = lv.depth_ahead(d);
         // And not where the plate's bow could move it 10 mm: beyond where the levelling saw
         // the plate, a bow too slight to be found there (level::MIN_BOW) lowers the top by
         // MIN_BOW·(d² − x²), which moves the edge found by that over the ray's slope.
@@ -349,14 +343,11 @@ impl DepthEdge {
         // The raster ends where the plate stops standing out of the noise (a thin plate's
         // sooner); too little of it left is a refusal.
         let limit = lv.visible_to();
-        let depth_at = |x: f64| {
-            (lv.rotation.transpose() * (Point3::new(x, 0.0, lv.surface_z(x)) - lv.centre)).z
-        };
-        if depth_at(x1) > limit {
+        if lv.depth_ahead(x1) > limit {
             let (mut lo, mut hi) = (x0, x1);
             for _ in 0..30 {
                 let mid = 0.5 * (lo + hi);
-                if depth_at(mid) > limit {
+                if lv.depth_ahead(mid) > limit {
                     hi = mid
                 } else {
                     lo = mid
@@ -620,7 +611,7 @@ impl DepthEdge {
         let on = |x: f64, y: f64| lv.project(&Point3::new(x, y, lv.surface_z(x)));
         let (p1, p2) = (on(0.3, a + b * 0.3)?, on(1.0, a + b * 1.0)?);
         let beta = (p2.0 - p1.0) / (p2.1 - p1.1);
-        let mut rows: Vec<f64> = self
+        let rows: Vec<f64> = self
             .image_parallel
             .iter()
             .map(|&(u, v)| self.steps_out.0 * (u - (p1.0 + (v - p1.1) * beta)))
@@ -653,13 +644,10 @@ impl DepthEdge {
         } else {
             (centre, 0.0)
         };
-        rows.clear();
         // The edge ahead is evidence only where its step can be checked.
         let visible = scan::checkable_to(&lv);
         let along_column = truth.perpendicular_distance.and_then(|d| {
-            let depth =
-                lv.rotation.transpose() * (Point3::new(d, 0.0, lv.surface_z(d)) - lv.centre);
-            if depth.z > visible {
+            if lv.depth_ahead(d) > visible {
                 return None;
             }
             let n = (1.0 + b * b).sqrt();

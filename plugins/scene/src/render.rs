@@ -23,10 +23,6 @@ const TABLE: usize = 1 << 16;
 const FLOOR: u8 = 0;
 const PLATE: u8 = 1;
 
-/// cos 50° and cos 70°: the grazing ramp of [`crate::profile::grazing`].
-const COS_50: f32 = 0.642_787_6;
-const COS_70: f32 = 0.342_020_14;
-
 /// The hole mask's setting: share and blob size.
 type HoleKey = (f64, f64);
 
@@ -80,9 +76,6 @@ struct Frame {
     sigma_k: f32,
     a: f32,
     b: f32,
-    /// Dropout at normal incidence and its grazing increase.
-    dropout: f32,
-    grazing: f32,
     max: f32,
     inv_scale: f32,
     /// f·B where the image's left band is invalid (0 without occlusion).
@@ -137,12 +130,24 @@ impl Frame {
         self.hit_with::<true>(d)
     }
 
-    /// [`Frame::hit`], without the edge rounding when `ROUND` is false (a sharp plate).
+    /// [`Frame::hit`], for a flat plate with sharp edges when `SHAPED` is false (no bow or
+    /// rounding to compute per pixel).
     #[inline(always)]
-    fn hit_with<const ROUND: bool>(&self, d: [f32; 3]) -> Hit {
+    fn hit_with<const SHAPED: bool>(&self, d: [f32; 3]) -> Hit {
         let down = d[2] < -1e-6;
         let zt = if down { -self.cz / d[2] } else { 0.0 };
         let (tx, ty) = (self.c[0] + d[0] * zt, self.c[1] + d[1] * zt);
+        if !SHAPED {
+            let inside = min(min(tx, self.length - tx), min(ty, self.width - ty));
+            return Hit {
+                plate_plane: zt,
+                plate: zt,
+                floor: zt * (1.0 + self.d0 * self.inv_cz),
+                on: (inside >= 0.0) & down,
+                x: tx,
+                y: ty,
+            };
+        }
         // The bowed top lies q·(X − X₀)² below the tangent plane: the ray meets it that much
         // lower, so further along (by the share of the camera's height it falls), and it is
         // there that it is on the plate or not.
@@ -152,14 +157,10 @@ impl Frame {
         let x = self.c[0] + (tx - self.c[0]) * reach;
         let y = self.c[1] + (ty - self.c[1]) * reach;
         let inside = min(min(x, self.length - x), min(y, self.width - y));
-        let drop = if ROUND {
-            // The rounded edge: the top falls by r − √(r² − (r − d)²) within r of the edge.
-            let r = self.radius;
-            let t = r - min(max(inside, 0.0), r);
-            r - max(r * r - t * t, 0.0).sqrt()
-        } else {
-            0.0
-        };
+        // The rounded edge: the top falls by r − √(r² − (r − d)²) within r of the edge.
+        let r = self.radius;
+        let t = r - min(max(inside, 0.0), r);
+        let drop = r - max(r * r - t * t, 0.0).sqrt();
         Hit {
             plate_plane: zt * (1.0 + bow * self.inv_cz),
             plate: zt * (1.0 + (drop + bow) * self.inv_cz),
@@ -170,12 +171,11 @@ impl Frame {
         }
     }
 
-    /// How grazing the ray's incidence on the plate is, 0 (below 50°) to 1 (beyond 70°).
-    #[inline(always)]
-    fn graze(&self, d: [f32; 3]) -> f32 {
-        let cos = -d[2] / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-        let t = min(max((COS_50 - cos) * (1.0 / (COS_50 - COS_70)), 0.0), 1.0);
-        t * t * (3.0 - 2.0 * t)
+    /// Cosine of the ray's incidence on the plate (the profile's dropout and reflections
+    /// depend on it; asked a few times a row, not per pixel).
+    fn cos_incidence(&self, d: [f32; 3]) -> f64 {
+        let [x, y, z] = d.map(f64::from);
+        (-z / (x * x + y * y + z * z).sqrt()).clamp(0.0, 1.0)
     }
 
     /// The reported value for exact depth `z` with unit errors `c` (correlated) and `n` (white)
@@ -220,7 +220,7 @@ fn row_kernel(
     let (cols, bits, corr, white) = (&r.cols[..w], &r.bits[..w], &r.corr[..w], &r.white[..w]);
     let (label, cells, zs) = (&mut label[..w], &mut cells[..w], &mut zs[..w]);
     let out = &mut out[..w];
-    match (f.radius > 0.0, f.holes) {
+    match (f.radius > 0.0 || f.q != 0.0, f.holes) {
         (true, true) => geometry_row::<true, true>(f, r.v, cols, label, cells, zs),
         (true, false) => geometry_row::<true, false>(f, r.v, cols, label, cells, zs),
         (false, true) => geometry_row::<false, true>(f, r.v, cols, label, cells, zs),
@@ -256,7 +256,7 @@ unsafe fn row_avx2(
 
 /// The geometry of one row: label, hit and exact depth of every pixel.
 #[inline(always)]
-fn geometry_row<const ROUND: bool, const HOLES: bool>(
+fn geometry_row<const SHAPED: bool, const HOLES: bool>(
     f: &Frame,
     v: f32,
     cols: &[f32],
@@ -275,7 +275,7 @@ fn geometry_row<const ROUND: bool, const HOLES: bool>(
         unsafe { c.to_int_unchecked::<i32>() }
     };
     for u in 0..w {
-        let hit = f.hit_with::<ROUND>(f.ray(cols[u], v));
+        let hit = f.hit_with::<SHAPED>(f.ray(cols[u], v));
         zs[u] = if hit.on { hit.plate } else { hit.floor };
         label[u] = hit.on as u8;
         // The hit's cell of the hole mask, as the bit index the holes pass reads.
@@ -396,8 +396,6 @@ impl Renderer {
                 0.0
             },
             b: s.white.clamp(0.0, 1.0).sqrt() as f32,
-            dropout: profile.dropout as f32,
-            grazing: profile.grazing_dropout as f32,
             max: profile.max_range as f32,
             inv_scale: (1.0 / k.depth_scale) as f32,
             left_band: if s.occlusion { fb } else { 0.0 },
@@ -478,7 +476,7 @@ impl Renderer {
         // The dropout's grazing term varies slowly along a row: a quadratic through its values
         // at both ends and the middle stands for it.
         let end = (w - 1) as f32;
-        let g = |u: f32| f.dropout + f.grazing * f.graze(f.ray(u, vf));
+        let g = |u: f32| profile.dropout_at(f.cos_incidence(f.ray(u, vf))) as f32;
         let (g0, g1, g2) = (g(0.0), g(0.5 * end), g(end));
         let dropout = [
             g0,
@@ -521,8 +519,8 @@ impl Renderer {
         if profile.specular > 0.0 {
             // A reflection of something elsewhere: a confident, wrong depth.
             for (u, o) in out.iter_mut().enumerate() {
-                let g = f.graze(f.ray(u as f32, vf)) as f64;
-                if *o > 0 && self.rng.uniform() < profile.specular * (0.25 + 0.75 * g) {
+                let cos = f.cos_incidence(f.ray(u as f32, vf));
+                if *o > 0 && self.rng.uniform() < profile.specular_at(cos) {
                     let scale = 0.6 + 1.9 * self.rng.uniform();
                     *o = (*o as f64 * scale).min(u16::MAX as f64) as u16;
                 }
@@ -537,7 +535,7 @@ impl Renderer {
         if s.fattening_px <= 0.0 && !s.occlusion && p.flying <= 0.0 {
             return;
         }
-        let fb = f.left_band.max((BASELINE * 0.0) as f32);
+        let fb = f.left_band;
         let mut found: [(usize, bool); 16] = [(0, false); 16];
         for v in 0..h {
             let row = v * w;

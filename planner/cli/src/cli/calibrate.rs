@@ -11,12 +11,6 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-enum Side {
-    Left,
-    Right,
-}
-
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Camera file: intrinsics and mount (CONVENTIONS); its other side's bleed is kept.
@@ -27,7 +21,7 @@ pub struct Args {
     thickness_mm: f64,
     /// Which side of the crawler the measured edge is on.
     #[arg(long, value_enum)]
-    edge: Side,
+    edge: super::Side,
     /// The placements as measured: one JSON object per line with `frame`,
     /// `parallel_distance_mm`, `skew_deg` and optionally `perpendicular_distance_mm` (the shape
     /// `planner render` writes).
@@ -95,10 +89,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         );
     }
     let truth = read_truth(&a.truth)?;
-    let side = match a.edge {
-        Side::Left => EdgeSide::Left,
-        Side::Right => EdgeSide::Right,
-    };
+    let side = EdgeSide::from(a.edge);
     let k = camera.intrinsics;
     let mut loc = DepthEdge::new(Config::default());
     let mut residuals = Vec::new();

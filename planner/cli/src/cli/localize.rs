@@ -14,12 +14,6 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
-enum Side {
-    Left,
-    Right,
-}
-
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
 enum ModeArg {
     Robust,
     Paper,
@@ -35,7 +29,7 @@ pub struct Args {
     thickness_mm: f64,
     /// Which side of the crawler the followed edge is on.
     #[arg(long, value_enum)]
-    edge: Side,
+    edge: super::Side,
     /// Edge extraction: `robust` (default) or the paper's raster.
     #[arg(long, value_enum, default_value = "robust")]
     mode: ModeArg,
@@ -147,10 +141,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         ModeArg::Paper => Mode::Paper,
     };
     let mut loc = DepthEdge::new(cfg);
-    let side = match a.edge {
-        Side::Left => EdgeSide::Left,
-        Side::Right => EdgeSide::Right,
-    };
+    let side = EdgeSide::from(a.edge);
     // The recording is opened first, so that a bad one fails before any output.
     let mut bag_source = match &a.bag {
         None => None,

@@ -80,6 +80,22 @@ enum Command {
 }
 
 /// Runs the command line.
+/// Which side of the crawler an edge is on, as the commands that take frames ask it.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum Side {
+    Left,
+    Right,
+}
+
+impl From<Side> for planner_sdk::EdgeSide {
+    fn from(s: Side) -> Self {
+        match s {
+            Side::Left => planner_sdk::EdgeSide::Left,
+            Side::Right => planner_sdk::EdgeSide::Right,
+        }
+    }
+}
+
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {

@@ -11,12 +11,6 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-enum Side {
-    Left,
-    Right,
-}
-
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Folder to write `frame-NNN.png`, `camera.yaml` and `truth.jsonl` into.
@@ -43,7 +37,7 @@ pub struct Args {
     seed: u64,
     /// Side of the crawler the followed edge is on.
     #[arg(long, value_enum, default_value = "right")]
-    edge: Side,
+    edge: super::Side,
     /// Plate length, mm.
     #[arg(long, default_value_t = 2000.0)]
     length_mm: f64,
@@ -110,10 +104,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         .with_context(|| format!("cannot create {}", a.out.display()))?;
     let k = Intrinsics::D435_848X480;
     let mount = reference_mount();
-    let side = match a.edge {
-        Side::Left => EdgeSide::Left,
-        Side::Right => EdgeSide::Right,
-    };
+    let side = EdgeSide::from(a.edge);
     std::fs::write(
         a.out.join("camera.yaml"),
         camera_file::to_yaml(&k, &mount, None),

@@ -45,16 +45,21 @@ pub fn with_bleed(mode: Mode, bleed: EdgeBleed) -> DepthEdge {
     })
 }
 
-/// The camera's bleed on `side` measured as `planner calibrate` does, on 30 placements of
-/// `scene` rendered with `profile` (seed 77, apart from any protocol's).
-pub fn calibrate(profile: &Profile, scene: &Scene, side: EdgeSide) -> EdgeBleed {
+/// Renders `n` placements of `scene` with the edge on `side` (placements from `seed`, noise
+/// from `noise_seed`) and hands each frame, as the localizer is to see it, to `each`.
+fn each_frame(
+    scene: &Scene,
+    profile: &Profile,
+    side: EdgeSide,
+    (seed, noise_seed): (u64, u64),
+    n: usize,
+    mut each: impl FnMut(&DepthFrame<'_>, &LocalizationContext<'_>, &Placement),
+) {
     let k = Intrinsics::D435_848X480;
     let mount = nominal_mount();
-    let mut r = Renderer::new(77);
-    let mut loc = localizer(Mode::Robust);
+    let mut r = Renderer::new(noise_seed);
     let mut data = Vec::new();
-    let mut residuals = Vec::new();
-    for p in planner_scene::placements(scene, &mount, k, side, 77, 30) {
+    for p in planner_scene::placements(scene, &mount, k, side, seed, n) {
         r.render(scene, &p.shot, profile, &mut data);
         let frame = DepthFrame {
             data: &data,
@@ -68,13 +73,23 @@ pub fn calibrate(profile: &Profile, scene: &Scene, side: EdgeSide) -> EdgeBleed 
             raster_start: None,
             previous: None,
         };
+        each(&frame, &ctx, &p);
+    }
+}
+
+/// The camera's bleed on `side` measured as `planner calibrate` does, on 30 placements of
+/// `scene` rendered with `profile` (seed 77, apart from any protocol's).
+pub fn calibrate(profile: &Profile, scene: &Scene, side: EdgeSide) -> EdgeBleed {
+    let mut loc = localizer(Mode::Robust);
+    let mut residuals = Vec::new();
+    each_frame(scene, profile, side, (77, 77), 30, |frame, ctx, p| {
         let t = EdgeTruth {
             parallel_distance: p.truth.parallel_distance,
             skew: p.truth.skew,
             perpendicular_distance: Some(p.truth.perpendicular_distance),
         };
-        residuals.extend(loc.bleed_residuals(&frame, &ctx, &t));
-    }
+        residuals.extend(loc.bleed_residuals(frame, ctx, &t));
+    });
     let measured = bleed::estimate(&residuals).expect("the calibration has its evidence");
     match side {
         EdgeSide::Right => EdgeBleed {
@@ -88,6 +103,29 @@ pub fn calibrate(profile: &Profile, scene: &Scene, side: EdgeSide) -> EdgeBleed 
     }
 }
 
+/// The protocol's 20 placements of `scene` with `profile`, edge on `side`, through `loc`.
+fn run_protocol(
+    loc: &mut DepthEdge,
+    scene: &Scene,
+    profile: &Profile,
+    side: EdgeSide,
+    seed: u64,
+) -> Errors {
+    let mut errors = Errors::default();
+    each_frame(
+        scene,
+        profile,
+        side,
+        (seed, seed ^ 0xA5A5),
+        20,
+        |frame, ctx, p| {
+            let est = loc.localize(frame, ctx).expect("no plugin fault");
+            errors.add(&est, &p.truth);
+        },
+    );
+    errors
+}
+
 /// The protocol on `scene` with `profile`, the localizer taking `bleed` off, edge on `side`.
 pub fn protocol_on(
     scene: &Scene,
@@ -96,30 +134,13 @@ pub fn protocol_on(
     side: EdgeSide,
     seed: u64,
 ) -> Errors {
-    let k = Intrinsics::D435_848X480;
-    let mount = nominal_mount();
-    let mut r = Renderer::new(seed ^ 0xA5A5);
-    let mut loc = with_bleed(Mode::Robust, bleed);
-    let mut errors = Errors::default();
-    let mut data = Vec::new();
-    for p in planner_scene::placements(scene, &mount, k, side, seed, 20) {
-        r.render(scene, &p.shot, profile, &mut data);
-        let frame = DepthFrame {
-            data: &data,
-            intrinsics: &k,
-            time_s: 0.0,
-        };
-        let ctx = LocalizationContext {
-            mount: &mount,
-            plate_thickness: scene.thickness,
-            edge_side: side,
-            raster_start: None,
-            previous: None,
-        };
-        let est = loc.localize(&frame, &ctx).expect("no plugin fault");
-        errors.add(&est, &p.truth);
-    }
-    errors
+    run_protocol(
+        &mut with_bleed(Mode::Robust, bleed),
+        scene,
+        profile,
+        side,
+        seed,
+    )
 }
 
 /// Localizes one rendered frame of `p` with no previous estimate.
@@ -176,17 +197,13 @@ impl Errors {
 
 /// Runs the protocol on `profile` in `mode`.
 pub fn protocol(profile: &Profile, mode: Mode, seed: u64) -> Errors {
-    let scene = paper_scene();
-    let mut r = Renderer::new(seed ^ 0xA5A5);
-    let mut loc = localizer(mode);
-    let mut errors = Errors::default();
-    let mut data = Vec::new();
-    for p in placements(seed, 20, Intrinsics::D435_848X480) {
-        r.render(&scene, &p.shot, profile, &mut data);
-        let est = localize(&mut loc, &data, &p, EdgeSide::Right);
-        errors.add(&est, &p.truth);
-    }
-    errors
+    run_protocol(
+        &mut localizer(mode),
+        &paper_scene(),
+        profile,
+        EdgeSide::Right,
+        seed,
+    )
 }
 
 pub fn profile_named(name: &str) -> Profile {
