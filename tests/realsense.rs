@@ -1,6 +1,7 @@
 //! `planner localize --bag` on a recording made by the Intel SDK itself (software device and
 //! recorder, frames rendered by `planner render` with their truth): the played-back frames give
-//! exactly the estimates the PNGs give, within the accuracy targets of the static protocol.
+//! exactly the estimates the PNGs give, within the accuracy targets of the static protocol, with
+//! the camera's edge bleed calibrated on other frames (`calibrated.yaml`, as in the field).
 //! Built only with the `realsense` feature; `PLANNER_REALSENSE_FIXTURE` names the fixture
 //! folder (`.ci/realsense` makes it).
 
@@ -12,13 +13,13 @@ use std::path::{Path, PathBuf};
 
 fn fixture() -> PathBuf {
     PathBuf::from(std::env::var("PLANNER_REALSENSE_FIXTURE").expect(
-        "PLANNER_REALSENSE_FIXTURE names the folder with fixture.bag, camera.yaml, truth.jsonl",
+        "PLANNER_REALSENSE_FIXTURE names the folder with fixture.bag, calibrated.yaml, truth.jsonl",
     ))
 }
 
 fn localize(extra: &[&str]) -> Vec<Value> {
     let dir = fixture();
-    let camera = dir.join("camera.yaml");
+    let camera = dir.join("calibrated.yaml");
     let mut args = vec![
         "localize",
         "--camera",
