@@ -80,6 +80,21 @@ impl Levelled {
         (self.rotation.transpose() * (Point3::new(x, 0.0, self.surface_z(x)) - self.centre)).z
     }
 
+    /// How far ahead on the axis the plate top lies at optical depth `depth` (its depth grows
+    /// with the distance), m.
+    pub fn distance_at_depth(&self, depth: f64) -> f64 {
+        let (mut lo, mut hi) = (0.0, 20.0);
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if self.depth_ahead(mid) > depth {
+                hi = mid
+            } else {
+                lo = mid
+            }
+        }
+        lo
+    }
+
     /// Half-width of the plate band at depth `z`: three sigma, at least 2 mm, and never more
     /// than 45 % of the thickness so the floor stays out.
     pub fn band(&self, z: f64) -> f64 {
@@ -137,9 +152,22 @@ impl Levelled {
         })
     }
 
+    /// Height above the plate top of the point at optical depth `z` on ray `d` (from
+    /// [`Levelled::ray`]), m.
+    #[inline]
+    pub fn height(&self, d: &Vector3, z: f64) -> f64 {
+        self.centre.z + z * d.z - self.surface_z(self.centre.x + z * d.x)
+    }
+
     /// Classifies a raw depth value at (u, v).
     #[inline]
     pub fn class(&self, u: f64, v: f64, raw: u16) -> Class {
+        self.class_on(&self.ray(u, v), raw)
+    }
+
+    /// Classifies a raw depth value on ray `d` (from [`Levelled::ray`]).
+    #[inline]
+    pub fn class_on(&self, d: &Vector3, raw: u16) -> Class {
         if raw == 0 {
             return Class::Missing;
         }
@@ -147,8 +175,7 @@ impl Levelled {
         if z > self.max_range {
             return Class::Missing;
         }
-        let d = self.ray(u, v);
-        let dz = self.centre.z + z * d.z - self.surface_z(self.centre.x + z * d.x);
+        let dz = self.height(d, z);
         if dz.abs() <= self.band(z) {
             Class::Plate
         } else if dz < -0.5 * self.thickness {

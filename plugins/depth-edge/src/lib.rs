@@ -195,6 +195,7 @@ impl DepthEdge {
         lv: &Levelled,
         frame: &DepthFrame<'_>,
         window: (f64, f64),
+        tracked: bool,
         side: f64,
         followed: &fit::LineFit,
     ) -> Option<f64> {
@@ -248,7 +249,9 @@ impl DepthEdge {
             ) {
                 self.image_ahead.push(found);
             }
-            u += 2;
+            // Every other column where the edge is tracked; the search over the whole view,
+            // most frames of a leg, only finds it (a third of the columns still pin it).
+            u += if tracked { 2 } else { 6 };
         }
         let outward = step as f64;
         self.steps_out.1 = outward;
@@ -313,6 +316,12 @@ impl DepthEdge {
             .then(|| f.distance())
     }
 
+    /// Furthest distance ahead on the axis at which the edge ahead can be answered: where the
+    /// plate's depth reaches [`scan::checkable_to`] or 85 % of the camera's range, m.
+    fn ahead_checkable_to(lv: &Levelled) -> f64 {
+        lv.distance_at_depth(scan::checkable_to(lv).min(0.85 * lv.max_range))
+    }
+
     fn localize_levelled(
         &mut self,
         lv: &Levelled,
@@ -344,15 +353,7 @@ impl DepthEdge {
         // sooner); too little of it left is a refusal.
         let limit = lv.visible_to();
         if lv.depth_ahead(x1) > limit {
-            let (mut lo, mut hi) = (x0, x1);
-            for _ in 0..30 {
-                let mid = 0.5 * (lo + hi);
-                if lv.depth_ahead(mid) > limit {
-                    hi = mid
-                } else {
-                    lo = mid
-                }
-            }
+            let lo = lv.distance_at_depth(limit);
             if lo - x0 < MIN_RASTER {
                 return refuse(
                     format!(
@@ -482,6 +483,10 @@ impl DepthEdge {
             .max(0.0)
             .sqrt()
             + lv.centre.x;
+        let tracked = ctx
+            .previous
+            .and_then(|p| p.perpendicular_distance)
+            .is_some();
         let window = match ctx.previous.and_then(|p| p.perpendicular_distance) {
             // Far ahead a row spans centimetres: the window keeps a score of rows either side
             // of the step, which its least-squares placement needs in correlated noise.
@@ -489,10 +494,13 @@ impl DepthEdge {
                 let half = range.max(0.25 * d);
                 (d - half, d + half)
             }
+            // The robust mode searches no further than a step could be believed (and a quarter
+            // beyond, for the floor behind it): scans past that find nothing it would answer.
+            None if cfg.mode == Mode::Robust => (0.2, far.min(1.25 * Self::ahead_checkable_to(lv))),
             None => (0.2, far),
         };
         let perpendicular_distance = match cfg.mode {
-            Mode::Robust => self.ahead_robust(lv, frame, window, side, &line),
+            Mode::Robust => self.ahead_robust(lv, frame, window, tracked, side, &line),
             Mode::Paper => {
                 let (w, h) = (lv.k.width as usize, lv.k.height as usize);
                 let y0 = cfg.perpendicular_start_mm / 1000.0;

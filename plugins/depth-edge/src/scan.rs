@@ -5,7 +5,7 @@
 //! floor, on the levelled plate plane, so the depth noise does not move it.
 
 use crate::level::{Class, Levelled};
-use planner_sdk::math::Point3;
+use planner_sdk::math::{Point3, Vector3};
 
 /// Plate pixels needed in a run before an edge is believed.
 const MIN_RUN: usize = 4;
@@ -27,21 +27,77 @@ pub struct Seen {
     pub missing: usize,
 }
 
-/// The `i`-th pixel of the scan line from `start` in steps of `step`: its coordinates and raw
-/// depth, or `None` off the image.
-fn pixel(
-    data: &[u16],
-    width: usize,
+/// A scan line through the image: its pixels' raw depths and rays, which are affine along the
+/// line (the scans run through tens of thousands of pixels a frame: a matrix product each would
+/// be most of the localizer's time).
+struct Line<'a> {
+    data: &'a [u16],
+    width: isize,
     start: (isize, isize),
     step: (isize, isize),
-    i: usize,
-) -> Option<(f64, f64, u16)> {
-    let u = start.0 + step.0 * i as isize;
-    let v = start.1 + step.1 * i as isize;
-    if u < 0 || v < 0 || u as usize >= width || v as usize >= data.len() / width {
-        return None;
+    /// Pixels on the image, from the start.
+    len: usize,
+    ray0: Vector3,
+    ray_step: Vector3,
+}
+
+impl<'a> Line<'a> {
+    fn new(
+        lv: &Levelled,
+        data: &'a [u16],
+        width: usize,
+        start: (isize, isize),
+        step: (isize, isize),
+        n: usize,
+    ) -> Self {
+        let height = (data.len() / width.max(1)) as isize;
+        // Pixels before the line leaves [0, size) along one axis.
+        let fits = |at: isize, by: isize, size: isize| -> usize {
+            if at < 0 || at >= size {
+                0
+            } else if by > 0 {
+                ((size - 1 - at) / by + 1) as usize
+            } else if by < 0 {
+                (at / -by + 1) as usize
+            } else {
+                usize::MAX
+            }
+        };
+        let len = n
+            .min(fits(start.0, step.0, width as isize))
+            .min(fits(start.1, step.1, height));
+        let ray0 = lv.ray(start.0 as f64, start.1 as f64);
+        let ray_step = lv.ray((start.0 + step.0) as f64, (start.1 + step.1) as f64) - ray0;
+        Line {
+            data,
+            width: width as isize,
+            start,
+            step,
+            len,
+            ray0,
+            ray_step,
+        }
     }
-    Some((u as f64, v as f64, data[v as usize * width + u as usize]))
+
+    /// The `i`-th pixel's raw depth and ray; `i < self.len`.
+    #[inline]
+    fn at(&self, i: usize) -> (u16, Vector3) {
+        let u = self.start.0 + self.step.0 * i as isize;
+        let v = self.start.1 + self.step.1 * i as isize;
+        (
+            self.data[(v * self.width + u) as usize],
+            self.ray0 + self.ray_step * i as f64,
+        )
+    }
+
+    /// The `i`-th pixel's class, `None` off the image.
+    #[inline]
+    fn class(&self, lv: &Levelled, i: usize) -> Option<Class> {
+        (i < self.len).then(|| {
+            let (raw, d) = self.at(i);
+            lv.class_on(&d, raw)
+        })
+    }
 }
 
 /// Sub-pixel position `t` steps along the scan line.
@@ -63,16 +119,14 @@ pub fn scan(
     n: usize,
     seen: &mut Seen,
 ) -> Option<(f64, f64)> {
-    let at = |i: usize| -> Option<(f64, f64, Class)> {
-        let (u, v, raw) = pixel(data, width, start, step, i)?;
-        Some((u, v, lv.class(u, v, raw)))
-    };
+    let line = Line::new(lv, data, width, start, step, n);
+    let at = |i: usize| line.class(lv, i);
     let mut run = 0usize;
     let mut gap = 0usize;
     let mut last_plate: Option<usize> = None;
     let mut i = 0;
     while i < n {
-        let Some((_, _, class)) = at(i) else { break };
+        let Some(class) = at(i) else { break };
         seen.pixels += 1;
         match class {
             Class::Plate => {
@@ -91,7 +145,7 @@ pub fn scan(
                 if run >= MIN_RUN && class == Class::Below {
                     let (mut plate, mut floor, mut first_floor) = (0, 0, i);
                     for j in i..(i + LOOK_AHEAD).min(n) {
-                        match at(j).map(|p| p.2) {
+                        match at(j) {
                             Some(Class::Plate) => plate += 1,
                             Some(Class::Below) => {
                                 if floor == 0 {
@@ -108,7 +162,7 @@ pub fn scan(
                         // the step the second imager could not see, not the step itself.
                         let lp = last_plate?;
                         let mixed = (lp + 1..first_floor)
-                            .filter(|&j| at(j).is_some_and(|p| p.2 == Class::Other))
+                            .filter(|&j| at(j) == Some(Class::Other))
                             .count();
                         let t = lp as f64 + 0.5 + 0.5 * mixed as f64;
                         return Some(position(start, step, t));
@@ -160,18 +214,16 @@ pub fn step_scan(
 ) -> Option<(f64, f64)> {
     let t = lv.thickness;
     buf.clear();
-    for i in 0..n {
-        let Some((u, v, raw)) = pixel(data, width, start, step, i) else {
-            break;
-        };
-        seen.pixels += 1;
+    let line = Line::new(lv, data, width, start, step, n);
+    seen.pixels += line.len;
+    for i in 0..line.len {
+        let (raw, d) = line.at(i);
         let z = raw as f64 * lv.k.depth_scale;
         if raw == 0 || z > lv.max_range {
             seen.missing += 1;
             continue;
         }
-        let d = lv.ray(u, v);
-        let dz = lv.centre.z + z * d.z - lv.surface_z(lv.centre.x + z * d.x);
+        let dz = lv.height(&d, z);
         // Clamp so that reflections and objects weigh no more than a wrong level would.
         buf.push((i as u32, dz.clamp(-1.5 * t, 0.5 * t)));
     }

@@ -11,12 +11,12 @@ use std::sync::{Arc, Mutex};
 
 /// Fields already made, by kind and setting: every renderer of a process shares them (each
 /// samples at offsets from its own seed), so a test that makes a hundred renderers blurs once.
-static MADE: Mutex<Vec<(FieldKey, Arc<Vec<f32>>)>> = Mutex::new(Vec::new());
+static MADE: Mutex<Vec<(FieldKey, Arc<Vec<i16>>)>> = Mutex::new(Vec::new());
 
 /// A made field's kind and setting (the setting's bits).
 type FieldKey = (u8, u64, u64);
 
-fn shared(key: FieldKey, make: impl FnOnce() -> Vec<f32>) -> Arc<Vec<f32>> {
+fn shared(key: FieldKey, make: impl FnOnce() -> Vec<i16>) -> Arc<Vec<i16>> {
     let mut made = MADE.lock().unwrap_or_else(|e| e.into_inner());
     if let Some((_, f)) = made.iter().find(|(k, _)| *k == key) {
         return f.clone();
@@ -25,6 +25,10 @@ fn shared(key: FieldKey, make: impl FnOnce() -> Vec<f32>) -> Arc<Vec<f32>> {
     made.push((key, f.clone()));
     f
 }
+
+/// The correlated field's value of one [`i16`] step: fields are stored as fixed-point 16-bit
+/// samples (±8 σ, steps of σ/4096), half the memory a frame streams through as `f32`.
+pub const FIELD_UNIT: f32 = 1.0 / 4096.0;
 
 /// Width of the correlated error field, samples: rows are read as contiguous slices from a
 /// per-frame offset, so it is wider than any image row plus the largest offset.
@@ -83,13 +87,16 @@ fn white(rng: &mut Rng, n: usize) -> Vec<f32> {
 /// A `FIELD_ROWS × FIELD_WIDTH` field of unit variance whose autocorrelation is
 /// exp(−r²/ℓ²) at a lag of r pixels, ℓ = `correlation_px` (so it falls to 1/e at ℓ): white
 /// noise blurred by a Gaussian of σ = ℓ/2, then scaled to unit variance.
-pub fn correlated(correlation_px: f64) -> Arc<Vec<f32>> {
+/// In steps of [`FIELD_UNIT`].
+pub fn correlated(correlation_px: f64) -> Arc<Vec<i16>> {
     shared((0, correlation_px.to_bits(), 0), || {
         let mut rng = Rng::new(0xF1E1_D5EE_D000_0001);
         let mut g = white(&mut rng, FIELD_ROWS * FIELD_WIDTH);
         blur(&mut g, FIELD_WIDTH, FIELD_ROWS, correlation_px / 2.0);
         normalise(&mut g);
-        g
+        g.iter()
+            .map(|&v| (v / FIELD_UNIT).round().clamp(-32767.0, 32767.0) as i16)
+            .collect()
     })
 }
 
@@ -117,18 +124,12 @@ pub fn holes(fraction: f64, size: f64) -> Arc<Vec<u8>> {
         let (_, level, _) = sorted.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
         let level = *level;
         g.iter()
-            .map(|&v| {
-                if fraction > 0.0 && v > level {
-                    1.0
-                } else {
-                    0.0
-                }
-            })
+            .map(|&v| i16::from(fraction > 0.0 && v > level))
             .collect()
     });
     let mut bits = vec![0u8; HOLE_CELLS * HOLE_CELLS / 8];
     for (i, &v) in f.iter().enumerate() {
-        if v != 0.0 {
+        if v != 0 {
             bits[i / 8] |= 1 << (i % 8);
         }
     }
@@ -154,7 +155,7 @@ mod tests {
             let (mut s, mut n) = (0.0, 0.0);
             for row in f.chunks(FIELD_WIDTH).take(128) {
                 for x in 0..FIELD_WIDTH - lag {
-                    s += row[x] as f64 * row[x + lag] as f64;
+                    s += (row[x] as f64 * row[x + lag] as f64) * (FIELD_UNIT as f64).powi(2);
                     n += 1.0;
                 }
             }

@@ -10,7 +10,7 @@
 //! rows, and only the few pixels about them are touched again (bleeding, occlusion, mixed
 //! pixels). Every buffer is reused: no allocation per frame once warm.
 
-use crate::field::{self, FIELD_ROWS, FIELD_WIDTH, HOLE_CELL, HOLE_CELLS};
+use crate::field::{self, FIELD_ROWS, FIELD_UNIT, FIELD_WIDTH, HOLE_CELL, HOLE_CELLS};
 use crate::profile::Profile;
 use crate::{BASELINE, Rng, Scene, Shot};
 use planner_sdk::math::{Point2, Rotation3, Vector3};
@@ -44,9 +44,13 @@ pub struct Renderer {
     reach_cols: Vec<usize>,
     /// Per frame: the vertical steps (pixel index, +1 plate above / −1 plate below).
     steps: Vec<(u32, i8)>,
-    normals: Vec<f32>,
-    uniforms: Vec<u32>,
-    field: Option<(f64, Arc<Vec<f32>>)>,
+    /// Per-pixel tables, 16 bits a value so that both stay in the second-level cache: unit
+    /// normals in steps of [`FIELD_UNIT`], uniforms in steps of 2⁻¹⁶.
+    normals: Vec<i16>,
+    uniforms: Vec<u16>,
+    field: Option<(f64, Arc<Vec<i16>>)>,
+    /// A row of zeros: the correlated error's row where there is no field.
+    no_field: Vec<i16>,
     holes: Option<(HoleKey, Arc<Vec<u8>>)>,
     hole_offset: (i32, i32),
 }
@@ -113,6 +117,18 @@ fn min(a: f32, b: f32) -> f32 {
 #[inline(always)]
 fn max(a: f32, b: f32) -> f32 {
     if a > b { a } else { b }
+}
+
+/// Whether two label runs of up to 32 pixels differ: compared as four words in registers (a
+/// call to `memcmp` per run cost more than the comparison).
+#[inline(always)]
+fn differ(a: &[u8], b: &[u8]) -> bool {
+    if let (Ok(a), Ok(b)) = (<&[u8; 32]>::try_from(a), <&[u8; 32]>::try_from(b)) {
+        let word = |s: &[u8; 32], i: usize| u64::from_ne_bytes(s[i..i + 8].try_into().unwrap());
+        (0..4).any(|k| word(a, 8 * k) != word(b, 8 * k))
+    } else {
+        a != b
+    }
 }
 
 impl Frame {
@@ -197,9 +213,10 @@ impl Frame {
 struct Row<'a> {
     v: f32,
     cols: &'a [f32],
-    bits: &'a [u32],
-    corr: &'a [f32],
-    white: &'a [f32],
+    bits: &'a [u16],
+    /// The correlated field's row, in steps of [`FIELD_UNIT`].
+    corr: &'a [i16],
+    white: &'a [i16],
     /// Dropout probability along the row: c0 + c1·u + c2·u².
     dropout: [f32; 3],
 }
@@ -230,9 +247,14 @@ fn row_kernel(
     let unit = 1.0 / 65536.0;
     for u in 0..w {
         let uf = cols[u];
-        let u1 = (bits[u] & 0xFFFF) as i32 as f32 * unit;
+        let u1 = bits[u] as f32 * unit;
         let kept = u1 >= c0 + uf * (c1 + uf * c2);
-        let q = f.quantise(zs[u], corr[u], white[u], uf);
+        let q = f.quantise(
+            zs[u],
+            corr[u] as f32 * FIELD_UNIT,
+            white[u] as f32 * FIELD_UNIT,
+            uf,
+        );
         out[u] = if kept { q } else { 0 };
     }
 }
@@ -290,8 +312,14 @@ impl Renderer {
     /// A renderer whose noise is drawn from `seed`.
     pub fn new(seed: u64) -> Self {
         let mut rng = Rng::new(seed);
-        let normals = (0..TABLE).map(|_| rng.normal() as f32).collect();
-        let uniforms = (0..TABLE).map(|_| rng.next_u64() as u32).collect();
+        let normals = (0..TABLE)
+            .map(|_| {
+                (rng.normal() as f32 / FIELD_UNIT)
+                    .round()
+                    .clamp(-32767.0, 32767.0) as i16
+            })
+            .collect();
+        let uniforms = (0..TABLE).map(|_| rng.next_u64() as u16).collect();
         let hole_offset = (
             (rng.next_u64() % HOLE_CELLS as u64) as i32,
             (rng.next_u64() % HOLE_CELLS as u64) as i32,
@@ -309,6 +337,7 @@ impl Renderer {
             normals,
             uniforms,
             field: None,
+            no_field: Vec::new(),
             holes: None,
             hole_offset,
         }
@@ -409,14 +438,17 @@ impl Renderer {
     /// The correlated field's value at (u, v) of this frame (0 without one).
     fn correlated(&self, f: &Frame, u: usize, v: usize) -> f32 {
         match &self.field {
-            Some((_, g)) => g[((f.field_y + v) & (FIELD_ROWS - 1)) * FIELD_WIDTH + f.field_x + u],
+            Some((_, g)) => {
+                g[((f.field_y + v) & (FIELD_ROWS - 1)) * FIELD_WIDTH + f.field_x + u] as f32
+                    * FIELD_UNIT
+            }
             None => 0.0,
         }
     }
 
     /// Re-renders pixel (u, v) at exact depth `z`, with the same error the row pass gave it.
     fn repaint(&self, f: &Frame, out: &mut [u16], w: usize, u: usize, v: usize, z: f32) {
-        let n = self.normals[self.offsets[v].0 as usize + u];
+        let n = self.normals[self.offsets[v].0 as usize + u] as f32 * FIELD_UNIT;
         out[v * w + u] = f.quantise(z, self.correlated(f, u, v), n, u as f32);
     }
 
@@ -433,6 +465,7 @@ impl Renderer {
             self.cols = (0..w).map(|u| u as f32).collect();
             self.cells.resize(w, 0);
             self.zs.resize(w, 0.0);
+            self.no_field.resize(w, 0);
         }
         let f = self.frame(scene, shot, profile);
         self.offsets.clear();
@@ -460,13 +493,12 @@ impl Renderer {
         let (on, ou) = self.offsets[v];
         let white = &self.normals[on as usize..on as usize + w];
         let bits = &self.uniforms[ou as usize..ou as usize + w];
-        let corr: &[f32] = match &self.field {
+        let corr: &[i16] = match &self.field {
             Some((_, g)) => {
                 let r = ((f.field_y + v) & (FIELD_ROWS - 1)) * FIELD_WIDTH + f.field_x;
                 &g[r..r + w]
             }
-            // Unused (a = 0): any slice of the right length.
-            None => white,
+            None => &self.no_field[..w],
         };
         let cols = &self.cols[..w];
         let label = &mut self.label[v * w..(v + 1) * w];
@@ -545,7 +577,7 @@ impl Renderer {
                 let mut u = 0;
                 while u + 1 < w && n < found.len() {
                     let end = (u + 32).min(w - 1);
-                    if lab[u..end] != lab[u + 1..end + 1] {
+                    if differ(&lab[u..end], &lab[u + 1..end + 1]) {
                         for j in u..end {
                             if lab[j] != lab[j + 1] && n < found.len() {
                                 found[n] = (j, lab[j] == PLATE);
@@ -616,7 +648,7 @@ impl Renderer {
             let mut u = 0;
             while u < w {
                 let end = (u + 32).min(w);
-                if self.label[a + u..a + end] != self.label[b + u..b + end] {
+                if differ(&self.label[a + u..a + end], &self.label[b + u..b + end]) {
                     for j in u..end {
                         let (up, down) = (self.label[a + j], self.label[b + j]);
                         if up != down {
