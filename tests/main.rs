@@ -9,6 +9,7 @@ mod acceptance;
 mod can_drive;
 mod eval;
 mod invalid_missions;
+mod journal;
 mod localize;
 mod missions;
 mod patterns;

@@ -999,9 +999,28 @@ fn a_full_disk_stops_the_run_naming_the_file_and_tears_no_document() {
         .iter()
         .filter_map(|f| std::fs::read(out.join(f)).ok().map(|b| (f.to_string(), b)))
         .collect();
+    let journal = planner_records::journal::read(&out.join("journal.log"));
+    let scans = std::fs::read_to_string(out.join("scans.csv")).unwrap_or_default();
     let _ = Command::new("umount").arg(&dir).status();
     assert_eq!(o.status.code(), Some(4), "{err}");
     assert!(err.contains("No space left on device"), "{err}");
+    // Said before the start: the disk cannot hold the mission.
+    assert!(err.contains("MB free on the disk of"), "{err}");
+    // The journal reads (a torn last entry dropped), and every scan row it counts is there.
+    let journal = journal.expect("the journal reads");
+    let counted = journal
+        .entries
+        .iter()
+        .filter_map(|e| match &e.event {
+            planner_records::journal::Event::LegEnded { rows, .. } => Some(rows.scans),
+            _ => None,
+        })
+        .max()
+        .unwrap_or(0);
+    assert!(
+        scans.lines().count() as u64 > counted,
+        "{counted} rows counted"
+    );
     assert!(
         err.contains("track.csv") || err.contains("run.mcap") || err.contains("scans.csv"),
         "the file is named: {err}"

@@ -33,6 +33,7 @@ use isolate::CallError;
 use planner_plan::legs::{direction, side_edges};
 use planner_plan::plan::{Plan, PlannedLeg};
 use planner_records::Fixed;
+use planner_records::journal::Event;
 use planner_records::rows::{GaugeRow, ScanRow};
 use planner_sdk::math::{Point2, Real, Vector3};
 use planner_sdk::{
@@ -289,6 +290,10 @@ pub struct RunOptions {
     pub stop: Arc<AtomicBool>,
     /// When given, the run waits with the drive disabled until this is set (or a stop).
     pub start: Option<Arc<AtomicBool>>,
+    /// What the run writes a second of mission time (its files and recording), bytes: each
+    /// leg warns once when the disk has less free than the rest of the mission needs (0: no
+    /// check).
+    pub bytes_per_s: Real,
 }
 
 impl std::fmt::Debug for RunOptions {
@@ -448,8 +453,12 @@ struct Runner<'a> {
     /// those the refused.
     sighted: (usize, usize),
     blind: BlindDistance,
-    /// The probe is recording a line scan (between its start_scan and stop_scan).
+    /// The probe is recording a line scan (between its start_scan and stop_scan), and the
+    /// `scans.csv` row its segment began at.
     scan_open: bool,
+    scan_first_row: u64,
+    /// The disk's free space was found short (warned once).
+    disk_warned: bool,
     timer: TickTimer,
     outline: Outline,
     result_gauges: Vec<GaugeTaken>,
@@ -917,6 +926,14 @@ impl Runner<'_> {
             true_y_mm: true_at.map(|p| Fixed::new(p.y * 1e3)),
         };
         self.record(|r| r.gauge(row))?;
+        let event = Event::Gauge {
+            time_s: to(self.t, 3),
+            gauge: g.gauge + 1,
+            leg: n,
+            thickness_mm: Some(to(reading.thickness * 1e3, 3)),
+            row: self.rec.rows().gauges,
+        };
+        self.record(|r| r.journal(event))?;
         let t = self.t;
         self.rec
             .notify(|o| o.gauge(t, &id, (at.x, at.y), reading.thickness));
@@ -1188,6 +1205,21 @@ impl Runner<'_> {
             {
                 return Err(self.failed(Part::Probe, f, Some(n)));
             }
+            let rows = self.rec.rows().scans;
+            if sampling {
+                self.scan_first_row = rows + 1;
+            } else if !stopping {
+                // A segment cut short by a stop is not closed: the line is redone.
+                let samples = (rows >= self.scan_first_row).then_some((self.scan_first_row, rows));
+                let event = Event::ScanClosed {
+                    time_s: to(self.t, 3),
+                    leg: n,
+                    line: leg.line.map(|l| l + 1),
+                    first_row: samples.map(|s| s.0),
+                    last_row: samples.map(|s| s.1),
+                };
+                self.record(|r| r.journal(event))?;
+            }
         }
         if sampling {
             self.scan(leg, probe_at)?;
@@ -1282,6 +1314,13 @@ impl Runner<'_> {
                         from: probe_at,
                         to: probe_at,
                     });
+                    let event = Event::Indication {
+                        time_s: to(self.t, 3),
+                        leg: n,
+                        x_mm: to(probe_at.x * 1e3, 1),
+                        y_mm: to(probe_at.y * 1e3, 1),
+                    };
+                    self.record(|r| r.journal(event))?;
                 }
             }
         }
@@ -1298,6 +1337,29 @@ impl Runner<'_> {
         Ok(())
     }
 
+    /// A warning, once a run, when the disk holds less than the rest of the mission records.
+    fn warn_of_disk(&mut self) {
+        if self.disk_warned || self.opts.bytes_per_s <= 0.0 {
+            return;
+        }
+        let need = self.time_left.max(0.0) * self.opts.bytes_per_s;
+        if let Some(free) = self.rec.folder().free_bytes()
+            && (free as Real) < need
+        {
+            self.disk_warned = true;
+            let _ = self.rec.log(
+                self.t,
+                Level::Warning,
+                &format!(
+                    "{:.0} MB free on the disk of {}, less than the about {:.0} MB the rest of the mission records: it will stop, records kept, when the disk is full",
+                    free as Real / 1e6,
+                    self.rec.dir().display(),
+                    need / 1e6
+                ),
+            );
+        }
+    }
+
     fn record(&mut self, f: impl FnOnce(&mut Recorder) -> std::io::Result<()>) -> Result<(), Halt> {
         if let Err(e) = f(self.rec) {
             return Err(self.halt(
@@ -1311,6 +1373,12 @@ impl Runner<'_> {
         }
         Ok(())
     }
+}
+
+/// `v` to `decimals` places, as the journal records it (the record files' precision).
+fn to(v: Real, decimals: i32) -> Real {
+    let k = 10f64.powi(decimals);
+    (v * k).round() / k
 }
 
 fn kind_name(k: LegKind) -> &'static str {
@@ -1361,6 +1429,8 @@ pub fn run(
         sighted: (0, 0),
         blind: BlindDistance::default(),
         scan_open: false,
+        scan_first_row: 0,
+        disk_warned: false,
         timer: TickTimer::default(),
         outline: Outline::new(
             m.crawler.footprint_length,
@@ -1433,7 +1503,25 @@ pub fn run(
                 queue.len(),
                 None,
             );
+            r.warn_of_disk();
+            let event = Event::LegStarted {
+                time_s: to(r.t, 3),
+                leg: leg.number,
+                kind: kind.to_string(),
+                line: leg.line.map(|l| l + 1),
+            };
+            r.record(|rec| rec.journal(event))?;
             r.drive_leg(&leg)?;
+            let event = Event::LegEnded {
+                time_s: to(r.t, 3),
+                leg: leg.number,
+                line: leg.line.map(|l| l + 1),
+                x_mm: to(r.pose.x * 1e3, 1),
+                y_mm: to(r.pose.y * 1e3, 1),
+                heading_deg: to(r.pose.heading.to_degrees(), 3),
+                rows: r.rec.rows(),
+            };
+            r.record(|rec| rec.journal(event))?;
             r.time_left -= leg.duration;
             legs_done += 1;
             if leg.follow_up {
@@ -1475,6 +1563,19 @@ pub fn run(
                         rest.len()
                     ),
                 );
+                let mm = |v: Real| to(v * 1e3, 3);
+                let event = Event::FollowUp {
+                    time_s: to(r.t, 3),
+                    after_leg: leg.number,
+                    legs: extra.len(),
+                    replanned: rest.len(),
+                    around: at
+                        .iter()
+                        .map(|f| [mm(f.from.x), mm(f.from.y), mm(f.to.x), mm(f.to.y)])
+                        .collect(),
+                    from_mm: [mm(r.pose.x), mm(r.pose.y)],
+                };
+                r.record(|rec| rec.journal(event))?;
                 r.time_left = extra.iter().chain(&rest).map(|l| l.duration).sum::<Real>();
                 r.follow_up_legs.extend(extra.iter().cloned());
                 queue.truncate(k);
@@ -1516,6 +1617,14 @@ pub fn run(
         Level::Info,
         &format!("end: {} ({})", stop.kind, stop.message),
     );
+    // Best effort: after a record error the disk may take nothing more, and the journal's
+    // last entry then says how far the run got.
+    let _ = r.rec.journal(Event::Stop {
+        time_s: to(r.t, 3),
+        kind: stop.kind.to_string(),
+        message: stop.message.clone(),
+        leg: stop.leg,
+    });
     let phase = if stop.kind == StopKind::Completed {
         Phase::Completed
     } else {

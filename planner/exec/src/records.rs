@@ -1,10 +1,13 @@
 //! The run's records, written as the run goes (each row flushed), so an abort or a crash loses
 //! nothing: `track.csv` (per tick), `gauges.csv`, `scans.csv` and `log.txt`, in the run folder
 //! and with the row types `planner-records` owns. The scan and gauge rows are also kept, so that
-//! the run is evaluated from what it holds rather than from reading its files back.
+//! the run is evaluated from what it holds rather than from reading its files back. The
+//! journal (`journal.log`) records each completed unit of work once the rows it counts are on
+//! the disk.
 
 use super::telemetry::{Level, Telemetry, Tick};
 use planner_records::Fixed;
+use planner_records::journal::{self, Event, Journal, RowCounts};
 use planner_records::rows::{GaugeRow, ScanRow, TrackRow};
 use planner_records::{CsvWriter, Existing, FolderError, RecordError, RunFile, RunFolder, RunLock};
 use planner_sdk::math::Real;
@@ -54,6 +57,7 @@ pub struct Recorder {
     gauges: CsvWriter<GaugeRow>,
     scans: CsvWriter<ScanRow>,
     log: BufWriter<File>,
+    journal: Journal,
     kept_scans: Vec<ScanRow>,
     kept_gauges: Vec<GaugeRow>,
     /// The run's hold on its folder, released when the recorder is dropped.
@@ -91,7 +95,16 @@ impl Recorder {
             path: log_path,
             source,
         })?;
+        let journal_path = folder.path(RunFile::Journal);
+        let journal = Journal::create(&journal_path).map_err(|e| match e {
+            journal::JournalError::Io { path, source } => FolderError::Io { path, source },
+            other => FolderError::Io {
+                path: journal_path.clone(),
+                source: std::io::Error::other(other.to_string()),
+            },
+        })?;
         Ok(Recorder {
+            journal,
             observers: Vec::new(),
             track: CsvWriter::create(&folder.path(RunFile::Track)).map_err(csv)?,
             gauges: CsvWriter::create(&folder.path(RunFile::Gauges)).map_err(csv)?,
@@ -139,6 +152,36 @@ impl Recorder {
         self.scans.row(&row).map_err(io)?;
         self.kept_scans.push(row);
         Ok(())
+    }
+
+    /// Rows in the record files so far.
+    pub fn rows(&self) -> RowCounts {
+        RowCounts {
+            track: self.track.rows(),
+            scans: self.scans.rows(),
+            gauges: self.gauges.rows(),
+        }
+    }
+
+    /// A journal entry, appended once every row and log line written before it is on the
+    /// disk, and on the disk itself before this returns.
+    pub fn journal(&mut self, event: Event) -> std::io::Result<()> {
+        self.log.flush()?;
+        self.log.get_ref().sync_data().map_err(|e| {
+            std::io::Error::new(
+                e.kind(),
+                format!("{}: {e}", self.folder.path(RunFile::Log).display()),
+            )
+        })?;
+        for sync in [self.track.sync(), self.scans.sync(), self.gauges.sync()] {
+            sync.map_err(io)?;
+        }
+        self.journal.append(event).map_err(|e| match e {
+            journal::JournalError::Io { path, source } => {
+                std::io::Error::new(source.kind(), format!("{}: {source}", path.display()))
+            }
+            other => std::io::Error::other(other.to_string()),
+        })
     }
 
     /// The scan rows written so far.

@@ -77,6 +77,7 @@ pub fn columns<T: DeserializeOwned>() -> &'static [&'static str] {
 pub struct CsvWriter<T> {
     path: PathBuf,
     w: csv::Writer<File>,
+    rows: u64,
     _row: PhantomData<T>,
 }
 
@@ -110,6 +111,7 @@ impl<T: Serialize + DeserializeOwned> CsvWriter<T> {
         Ok(CsvWriter {
             path: path.to_path_buf(),
             w,
+            rows: 0,
             _row: PhantomData,
         })
     }
@@ -120,7 +122,26 @@ impl<T: Serialize + DeserializeOwned> CsvWriter<T> {
         self.w.flush().map_err(|source| RecordError::Io {
             path: self.path.clone(),
             source,
-        })
+        })?;
+        self.rows += 1;
+        Ok(())
+    }
+
+    /// Rows written (the header not counted).
+    pub fn rows(&self) -> u64 {
+        self.rows
+    }
+
+    /// Waits until every row written is on the disk (the journal records a point of the run
+    /// only once the rows it counts are).
+    pub fn sync(&mut self) -> Result<(), RecordError> {
+        self.w
+            .flush()
+            .and_then(|()| self.w.get_ref().sync_data())
+            .map_err(|source| RecordError::Io {
+                path: self.path.clone(),
+                source,
+            })
     }
 
     /// The file.
@@ -130,15 +151,18 @@ impl<T: Serialize + DeserializeOwned> CsvWriter<T> {
 }
 
 /// Every row of the record file at `path`, with its line number; an error names the file, the
-/// line and the column.
+/// line and the column. Every row is written whole with its line end, so bytes after the last
+/// line end are a row torn by a power cut: dropped, never misread (a cut number would still
+/// parse).
 pub fn read_rows<T: DeserializeOwned>(path: &Path) -> Result<Vec<(u64, T)>, RecordError> {
-    let file = File::open(path).map_err(|source| RecordError::Io {
+    let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
         path: path.to_path_buf(),
         source,
     })?;
+    let whole = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
     let mut r = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
-        .from_reader(file);
+        .from_reader(&bytes[..whole]);
     let row_error = |line: u64, e: csv::Error| -> RecordError {
         let line = e.position().map_or(line, |p| p.line());
         let message = match e.into_kind() {
@@ -183,4 +207,41 @@ pub fn read_rows<T: DeserializeOwned>(path: &Path) -> Result<Vec<(u64, T)>, Reco
         out.push((line, row));
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+    struct Row {
+        time_s: f64,
+        x_mm: f64,
+    }
+
+    #[test]
+    fn a_row_torn_by_a_power_cut_is_dropped_not_misread() {
+        let dir = std::env::temp_dir().join(format!("records-csv-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("rows.csv");
+        let mut w = CsvWriter::<Row>::create(&p).unwrap();
+        for i in 0..3 {
+            w.row(&Row {
+                time_s: i as f64,
+                x_mm: 1234.5,
+            })
+            .unwrap();
+        }
+        assert_eq!(w.rows(), 3);
+        w.sync().unwrap();
+        drop(w);
+        // The fourth row cut inside its number: "12" of "1234.5" would parse.
+        let mut bytes = std::fs::read(&p).unwrap();
+        bytes.extend_from_slice(b"3.0,12");
+        std::fs::write(&p, &bytes).unwrap();
+        let rows = read_rows::<Row>(&p).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+        assert_eq!(rows.len(), 3);
+        assert!(rows.iter().all(|(_, r)| r.x_mm == 1234.5));
+    }
 }

@@ -10,6 +10,7 @@ pub mod csv_file;
 pub mod document;
 pub mod evaluation;
 pub mod fixed;
+pub mod journal;
 pub mod revisions;
 pub mod rows;
 pub mod summary;
@@ -56,12 +57,15 @@ pub enum RunFile {
     ReportJson,
     /// Held while a run writes the folder.
     Lock,
+    /// The mission journal: a checksummed line per completed unit of work.
+    Journal,
 }
 
 impl RunFile {
     /// Every file, in the order a run writes them.
-    pub const ALL: [RunFile; 15] = [
+    pub const ALL: [RunFile; 16] = [
         RunFile::Mission,
+        RunFile::Journal,
         RunFile::Recording,
         RunFile::Plan,
         RunFile::PlanMap,
@@ -96,6 +100,7 @@ impl RunFile {
             RunFile::GaugeGrid => "gauges-grid.csv",
             RunFile::ReportJson => "report.json",
             RunFile::Lock => "run.lock",
+            RunFile::Journal => "journal.log",
         }
     }
 }
@@ -126,6 +131,12 @@ impl RunFolder {
     /// Where `file` is.
     pub fn path(&self, file: RunFile) -> PathBuf {
         self.dir.join(file.name())
+    }
+
+    /// Bytes free for this user on the folder's file system, if it says.
+    pub fn free_bytes(&self) -> Option<u64> {
+        let s = rustix::fs::statvfs(&self.dir).ok()?;
+        Some(s.f_bavail.saturating_mul(s.f_frsize))
     }
 }
 

@@ -2,6 +2,7 @@
 //! report (`report.html`) with its map, verdict and figures. The plan's JSON, which machines
 //! read, is the plan crate's own (`planner_plan::json`).
 
+pub mod rebuild;
 pub mod record;
 pub mod report;
 pub mod svg;

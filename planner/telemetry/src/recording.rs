@@ -149,6 +149,10 @@ pub const BYTES_PER_IMAGE: f64 = 311_000.0;
 /// (measured: 0.59 MB for the 370 ticks of the same run without images).
 pub const BYTES_PER_TICK: f64 = 1_600.0;
 
+/// What the record files (`track.csv`, `scans.csv`, the log and journal) take a tick, bytes, at
+/// the most (measured: 1.9 MB for the 14 000 ticks of the receipt example).
+pub const RECORD_BYTES_PER_TICK: f64 = 250.0;
+
 /// The size of the recording of a `duration_s` mission at `rate_hz` recording one depth image
 /// in `image_every` (0: none), bytes: every tick's records and, at the most, an image a tick.
 pub fn estimated_bytes(duration_s: f64, rate_hz: f64, image_every: u32) -> f64 {

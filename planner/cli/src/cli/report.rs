@@ -1,15 +1,17 @@
 //! `planner report RUN_DIR [--standard …] [--class S2/E3] [--level B]`: re-evaluates a finished
 //! run against the mission's requirement or another one, without running it again. It never
 //! edits the run: it writes a numbered revision beside it (`revisions/N/`), or none when an
-//! earlier one holds the same findings.
+//! earlier one holds the same findings. A run that ended without its summary (killed, or the
+//! power cut) first gets the summary and report it would have written, rebuilt from its
+//! journal and record files (only files that are missing are written).
 
 use anyhow::{Context, Result};
 use planner_mission::file::{AcceptanceFile, AcceptanceStandard};
 use planner_records::evaluation::RevisionDoc;
 use planner_records::revisions::{self, Revision, RevisionRow};
-use planner_records::{ReportDoc, RunFile, RunFolder, Summary};
-use planner_report::record;
+use planner_records::{ReportDoc, RunFile, RunFolder, Summary, journal};
 use planner_report::view::RunView;
+use planner_report::{rebuild, record};
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -36,6 +38,87 @@ pub struct Args {
     level: Option<String>,
 }
 
+/// The run's own summary and report, for a run that ended without writing them (killed, or
+/// the power cut): rebuilt from its journal and record files, beside them, and only the files
+/// that are missing (an evaluation the run did write is kept as it is).
+fn rebuild(folder: &RunFolder, m: &planner_mission::Mission) -> Result<ExitCode> {
+    let journal_path = folder.path(RunFile::Journal);
+    let read = journal::read(&journal_path)?;
+    let plan = planner_plan::plan(m);
+    // The journal names the plan the run drove: a planner that plans the mission otherwise
+    // would report another inspection than the one recorded.
+    let plan_text = serde_json::to_string_pretty(&planner_plan::json::to_json(&plan))? + "\n";
+    if let Some(journal::Entry {
+        event: journal::Event::Session { plan_sha256, .. },
+        ..
+    }) = read.entries.first()
+        && *plan_sha256 != journal::sha256_hex(plan_text.as_bytes())
+    {
+        anyhow::bail!(
+            "{}: this planner plans the mission differently from the run recorded in {} \
+             (another version?): nothing rebuilt",
+            folder.dir().display(),
+            journal_path.display()
+        );
+    }
+    let (mut e, readings) = planner_results::evaluate_folder(&plan, &m.acceptance, folder)?;
+    let stop = rebuild::stop_of(&read);
+    if stop.kind != "completed" {
+        e.incomplete(&format!("{}: {}", stop.kind, stop.message));
+    }
+    let summary = rebuild::summary(&plan, folder, &read, &e)?;
+    let revision = RevisionDoc {
+        number: 1,
+        evaluated_utc: super::run::utc_now().1,
+    };
+    let inspected = summary.started_utc.clone();
+    if !folder.path(RunFile::Evaluation).exists() {
+        planner_results::write_files(
+            &plan,
+            &m.acceptance,
+            &e,
+            &readings,
+            folder,
+            &inspected,
+            revision.clone(),
+        )
+        .with_context(|| {
+            format!(
+                "cannot write the evaluation into {}",
+                folder.dir().display()
+            )
+        })?;
+    }
+    let view = RunView::read(folder)?;
+    let html = record::document(&plan, &view, &summary, &e, &revision, &inspected);
+    let write = |file: RunFile, bytes: &[u8]| {
+        let path = folder.path(file);
+        planner_records::document::write_whole(&path, bytes)
+            .with_context(|| format!("cannot write {}", path.display()))
+    };
+    if !folder.path(RunFile::Report).exists() {
+        write(RunFile::Report, html.as_bytes())?;
+    }
+    write(
+        RunFile::Summary,
+        (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
+    )?;
+    super::out(&format!(
+        "{}: rebuilt summary.json and report.html from the journal ({} entries{}): {} — {}",
+        folder.dir().display(),
+        read.entries.len(),
+        if read.torn_bytes > 0 {
+            format!(", a torn last line of {} bytes dropped", read.torn_bytes)
+        } else {
+            String::new()
+        },
+        summary.stop.kind,
+        summary.stop.message
+    ))?;
+    super::out(&super::verdict_lines(&folder.dir().display().to_string(), &e).join("\n"))?;
+    Ok(super::verdict_exit(&e))
+}
+
 pub fn run(a: Args) -> Result<ExitCode> {
     let folder = RunFolder::at(&a.run);
     if let Some(pid) = planner_records::create::live_lock(&a.run) {
@@ -47,6 +130,12 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let mission_path = folder.path(RunFile::Mission);
     let m = planner_mission::load(&mission_path)
         .with_context(|| format!("{} is not a run folder", a.run.display()))?;
+    if !folder.path(RunFile::Summary).exists() && folder.path(RunFile::Journal).exists() {
+        let code = rebuild(&folder, &m)?;
+        if a.standard.is_none() && a.class.is_none() && a.level.is_none() {
+            return Ok(code);
+        }
+    }
     let criteria = if a.standard.is_some() || a.class.is_some() || a.level.is_some() {
         let file = AcceptanceFile {
             standard: a.standard.map(|s| match s {

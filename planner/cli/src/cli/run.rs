@@ -6,7 +6,7 @@ use super::EXIT_INFEASIBLE;
 use anyhow::{Context, Result};
 use planner_exec::{RunOptions, backends, clock::SimClock, records::Recorder};
 use planner_plan::json;
-use planner_records::{Existing, FolderError, RunFile, RunFolder};
+use planner_records::{Existing, FolderError, RunFile, RunFolder, journal};
 use planner_report::{report, svg};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -202,10 +202,19 @@ pub fn run(a: Args) -> Result<ExitCode> {
     if let Some(bridge) = bridge {
         rec.observe(bridge);
     }
-    super::write_file(
-        &folder.path(RunFile::Plan),
-        &(serde_json::to_string_pretty(&json::to_json(&plan))? + "\n"),
-    )?;
+    let plan_text = serde_json::to_string_pretty(&json::to_json(&plan))? + "\n";
+    super::write_file(&folder.path(RunFile::Plan), &plan_text)?;
+    // The journal's first entry names what the run was made from, so that a resumption can
+    // tell the mission or its plan changed.
+    rec.journal(journal::Event::Session {
+        format: journal::JOURNAL_FORMAT.into(),
+        session: 1,
+        mission_sha256: journal::sha256_hex(mission_text.as_bytes()),
+        plan_sha256: journal::sha256_hex(plan_text.as_bytes()),
+        started_utc: iso.clone(),
+        recording: Some(RunFile::Recording.name().into()),
+    })
+    .with_context(|| format!("cannot start the journal in {}", dir.display()))?;
     super::write_file(&folder.path(RunFile::PlanMap), &svg::render(&plan))?;
     let bar = if a.quiet {
         indicatif::ProgressBar::hidden()
@@ -249,6 +258,26 @@ pub fn run(a: Args) -> Result<ExitCode> {
         );
         std::process::exit(i32::from(EXIT_STOPPED));
     }));
+    // The disk must hold the mission: its recording at the mission's image rate and its
+    // record files. Short of it the run still goes (what fits is kept, and the run stops
+    // safely when the disk is full), but it says so first.
+    {
+        use planner_telemetry::recording::{RECORD_BYTES_PER_TICK, estimated_bytes};
+        let hz = m.control.rate_hz;
+        opts.bytes_per_s =
+            estimated_bytes(1.0, hz, m.recording.depth_image_every) + RECORD_BYTES_PER_TICK * hz;
+        let need = opts.bytes_per_s * plan.totals.duration;
+        if let Some(free) = folder.free_bytes()
+            && (free as f64) < need
+        {
+            eprintln!(
+                "warning: {:.0} MB free on the disk of {}, less than the about {:.0} MB this mission records; the run stops safely, its records kept, when the disk is full",
+                free as f64 / 1e6,
+                dir.display(),
+                need / 1e6
+            );
+        }
+    }
     let result = planner_exec::run(&plan, &mut b, &mut rec, clock, &opts, &mut progress);
     bar.finish_and_clear();
     // What cannot be written now (a full disk, the folder gone) is named, and the rest still

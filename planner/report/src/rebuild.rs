@@ -1,0 +1,195 @@
+//! A run's summary rebuilt from its journal and record files, for a run that ended without
+//! writing one (killed, or the power cut): what the journal says was done, counted from the
+//! rows on the disk, and nothing the records do not hold.
+
+use planner_plan::plan::Plan;
+use planner_records::journal::{self, Event};
+use planner_records::rows::{GaugeRow, ScanRow, TrackRow};
+use planner_records::summary::{
+    FollowUps, SUMMARY_FORMAT, Summary, SummaryCoverage, SummaryFrames, SummaryGauges, SummaryStop,
+    SummaryVerdict,
+};
+use planner_records::{RecordError, RunFile, RunFolder, read_rows};
+use planner_results::Evaluation;
+use thiserror::Error;
+
+/// Why a summary cannot be rebuilt.
+#[derive(Debug, Error)]
+pub enum RebuildError {
+    /// The journal is missing, unreadable or damaged.
+    #[error(transparent)]
+    Journal(#[from] journal::JournalError),
+    /// A record file is.
+    #[error(transparent)]
+    Records(#[from] RecordError),
+    /// The journal does not begin with its session.
+    #[error("{}: the journal does not begin with its session entry", .0.display())]
+    NoSession(std::path::PathBuf),
+}
+
+/// How the run ended, as its journal tells: its stop entry, or, when the journal ends without
+/// one, an interruption after the last entry.
+pub fn stop_of(read: &journal::Read) -> SummaryStop {
+    let last = read.entries.iter().rev().find_map(|e| match &e.event {
+        Event::Stop {
+            time_s,
+            kind,
+            message,
+            leg,
+        } => Some(SummaryStop {
+            kind: kind.clone(),
+            message: message.clone(),
+            leg: *leg,
+            time_s: *time_s,
+            part: None,
+        }),
+        _ => None,
+    });
+    if let Some(stop) = last {
+        return stop;
+    }
+    let (mut time_s, mut leg, mut in_leg) = (0.0, None, false);
+    for e in &read.entries {
+        match &e.event {
+            Event::LegStarted {
+                time_s: t, leg: l, ..
+            } => {
+                (time_s, leg, in_leg) = (*t, Some(*l), true);
+            }
+            Event::LegEnded {
+                time_s: t, leg: l, ..
+            } => {
+                (time_s, leg, in_leg) = (*t, Some(*l), false);
+            }
+            Event::Gauge { time_s: t, .. }
+            | Event::ScanClosed { time_s: t, .. }
+            | Event::Indication { time_s: t, .. }
+            | Event::FollowUp { time_s: t, .. } => time_s = *t,
+            Event::Session { .. } | Event::Stop { .. } => {}
+        }
+    }
+    let where_ = match (leg, in_leg) {
+        (Some(l), true) => format!("during leg {l}"),
+        (Some(l), false) => format!("after leg {l}"),
+        (None, _) => "before the first leg".into(),
+    };
+    SummaryStop {
+        kind: "interrupted".into(),
+        message: format!(
+            "the run ended {where_} without stopping (killed, or the power cut); the last record \
+             in the journal is at {time_s:.1} s"
+        ),
+        leg: leg.filter(|_| in_leg),
+        time_s,
+        part: None,
+    }
+}
+
+/// The summary of the run in `folder`, from its journal and record files, with the
+/// evaluation `e` made from them. Nothing in it is a figure the records do not hold: the
+/// wall time and the errors against truth were never recorded, so they are zero and absent.
+pub fn summary(
+    plan: &Plan,
+    folder: &RunFolder,
+    read: &journal::Read,
+    e: &Evaluation,
+) -> Result<Summary, RebuildError> {
+    let started_utc = match read.entries.first().map(|e| &e.event) {
+        Some(Event::Session { started_utc, .. }) => started_utc.clone(),
+        _ => return Err(RebuildError::NoSession(folder.path(RunFile::Journal))),
+    };
+    let stop = stop_of(read);
+    let (mut legs_done, mut scan_legs_done, mut inserted, mut driven_follow_ups) = (0, 0, 0, 0);
+    // After a follow-up the rest of the mission was re-planned: the legs then in the queue.
+    let mut legs_total = plan.legs.len();
+    let mut kinds: Vec<(usize, String)> = Vec::new();
+    for entry in &read.entries {
+        match &entry.event {
+            Event::LegStarted { leg, kind, .. } => kinds.push((*leg, kind.clone())),
+            Event::LegEnded { leg, .. } => {
+                legs_done += 1;
+                match kinds
+                    .iter()
+                    .rev()
+                    .find(|(l, _)| l == leg)
+                    .map(|k| k.1.as_str())
+                {
+                    Some("scan, follow-up") => driven_follow_ups += 1,
+                    Some("scan") => scan_legs_done += 1,
+                    _ => {}
+                }
+            }
+            Event::FollowUp {
+                legs, replanned, ..
+            } => {
+                inserted += legs;
+                legs_total = legs_done + legs + replanned;
+            }
+            _ => {}
+        }
+    }
+    let track = read_rows::<TrackRow>(&folder.path(RunFile::Track))?;
+    let gauges = read_rows::<GaugeRow>(&folder.path(RunFile::Gauges))?;
+    let scans = read_rows::<ScanRow>(&folder.path(RunFile::Scans))?;
+    let localized = track
+        .iter()
+        .filter(|(_, t)| t.meas_edge_mm.is_some())
+        .count();
+    let refused = track.iter().filter(|(_, t)| t.refused.is_some()).count();
+    let th: Vec<f64> = gauges.iter().map(|(_, g)| g.thickness_mm.get()).collect();
+    let r3 = |v: f64| (v * 1000.0).round() / 1000.0;
+    let some = !th.is_empty();
+    let min = th.iter().copied().fold(f64::INFINITY, f64::min);
+    let max = th.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let mean = th.iter().sum::<f64>() / th.len().max(1) as f64;
+    let run_time_s = track.last().map_or(0.0, |(_, t)| t.time_s.get());
+    let m = &plan.mission;
+    Ok(Summary {
+        format: SUMMARY_FORMAT.into(),
+        mission: m.name.clone(),
+        plate_id: m.plate.id.clone(),
+        started_utc,
+        completed: stop.kind == "completed",
+        stop,
+        legs_done,
+        legs_total,
+        scan_legs_done,
+        scan_legs_total: plan.totals.scan_legs,
+        follow_up_legs: FollowUps {
+            inserted,
+            driven: driven_follow_ups,
+        },
+        coverage: SummaryCoverage {
+            planned_percent: r3(plan.coverage.plate * 100.0),
+            achieved_percent: r3(e.coverage.plate * 100.0),
+        },
+        gauges: SummaryGauges {
+            taken: gauges.len(),
+            planned: plan.layout.gauges.len(),
+            min_thickness_mm: some.then(|| r3(min)),
+            mean_thickness_mm: some.then(|| r3(mean)),
+            max_thickness_mm: some.then(|| r3(max)),
+        },
+        indications: e.indications.len(),
+        indication_samples: Some(
+            scans
+                .iter()
+                .filter(|(_, s)| s.indication_amplitude_percent.is_some())
+                .count(),
+        ),
+        verdict: Some(SummaryVerdict {
+            status: e.verdict.status.name().into(),
+            reasons: e.verdict.reasons.clone(),
+        }),
+        frames: SummaryFrames {
+            localized,
+            refused,
+            total: Some(localized + refused),
+        },
+        run_time_s: (run_time_s * 10.0).round() / 10.0,
+        wall_time_s: 0.0,
+        waited_s: 0.0,
+        speed_up: 0.0,
+        truth: None,
+    })
+}
