@@ -69,6 +69,24 @@ pub fn read(path: &Path) -> Result<DepthImage, DepthPngError> {
 /// one that is not `size` (width, height) when given. The decoder's memory is bounded by the
 /// size so checked: a small file declaring a huge image allocates nothing.
 pub fn read_sized(path: &Path, size: Option<(u32, u32)>) -> Result<DepthImage, DepthPngError> {
+    let mut data = Vec::new();
+    let (width, height) = read_into(path, size, &mut Vec::new(), &mut data)?;
+    Ok(DepthImage {
+        width,
+        height,
+        data,
+    })
+}
+
+/// [`read_sized`] into buffers the caller keeps (`bytes` for the decoder, `data` for the
+/// depths), so that reading frame after frame allocates and faults in no fresh memory; returns
+/// the width and height.
+pub fn read_into(
+    path: &Path,
+    size: Option<(u32, u32)>,
+    bytes: &mut Vec<u8>,
+    data: &mut Vec<u16>,
+) -> Result<(u32, u32), DepthPngError> {
     let file = File::open(path).map_err(|source| DepthPngError::Io {
         path: path.to_path_buf(),
         source,
@@ -110,20 +128,16 @@ pub fn read_sized(path: &Path, size: Option<(u32, u32)>) -> Result<DepthImage, D
             expected: (MAX_SIDE, MAX_SIDE),
         });
     }
-    let (width, height) = (w, h);
-    let mut buf = vec![0u8; reader.output_buffer_size().unwrap_or(0)];
-    let frame = reader.next_frame(&mut buf).map_err(decode)?;
-    let bytes = &buf[..frame.buffer_size()];
+    bytes.resize(reader.output_buffer_size().unwrap_or(0), 0);
+    let frame = reader.next_frame(bytes).map_err(decode)?;
     // PNG stores 16-bit samples big-endian.
-    let data = bytes
-        .chunks_exact(2)
-        .map(|b| u16::from_be_bytes([b[0], b[1]]))
-        .collect();
-    Ok(DepthImage {
-        width,
-        height,
-        data,
-    })
+    data.clear();
+    data.extend(
+        bytes[..frame.buffer_size()]
+            .chunks_exact(2)
+            .map(|b| u16::from_be_bytes([b[0], b[1]])),
+    );
+    Ok((w, h))
 }
 
 /// Writes a 16-bit single-channel PNG.

@@ -1624,6 +1624,10 @@ pub fn run(
         kind: stop.kind.to_string(),
         message: stop.message.clone(),
         leg: stop.leg,
+        part: stop
+            .part
+            .and_then(|p| serde_json::to_value(p).ok())
+            .and_then(|v| v.as_str().map(String::from)),
     });
     let phase = if stop.kind == StopKind::Completed {
         Phase::Completed

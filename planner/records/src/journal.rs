@@ -151,6 +151,9 @@ pub enum Event {
         message: String,
         /// The leg it stopped in, if mid-leg.
         leg: Option<usize>,
+        /// The part it came from (`frame-source`, `localizer`, `drive`, `probe`), if one.
+        #[serde(default)]
+        part: Option<String>,
     },
 }
 

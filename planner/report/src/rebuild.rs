@@ -36,12 +36,13 @@ pub fn stop_of(read: &journal::Read) -> SummaryStop {
             kind,
             message,
             leg,
+            part,
         } => Some(SummaryStop {
             kind: kind.clone(),
             message: message.clone(),
             leg: *leg,
             time_s: *time_s,
-            part: None,
+            part: part.clone(),
         }),
         _ => None,
     });

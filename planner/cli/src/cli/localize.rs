@@ -260,14 +260,15 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let k = camera.intrinsics;
     let mut unreadable = 0usize;
     let frames = frame_list(&a.frames)?;
+    let (mut bytes, mut data) = (Vec::new(), Vec::new());
     for path in &frames {
         let name = name_of(path);
-        match depth_png::read_sized(path, Some((k.width, k.height))) {
+        match depth_png::read_into(path, Some((k.width, k.height)), &mut bytes, &mut data) {
             Err(e) => {
                 unreadable += 1;
                 one(&name, Err(e.to_string()))?
             }
-            Ok(img) => one(&name, Ok((&img.data, &k)))?,
+            Ok(_) => one(&name, Ok((&data, &k)))?,
         }
     }
     eprintln!(
