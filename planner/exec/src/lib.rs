@@ -168,6 +168,16 @@ impl Part {
             Part::Probe => "probe",
         }
     }
+
+    /// The part as `summary.json` and the journal write it (`frame-source`): its serde name.
+    pub fn key(self) -> &'static str {
+        match self {
+            Part::FrameSource => "frame-source",
+            Part::Localizer => "localizer",
+            Part::Drive => "drive",
+            Part::Probe => "probe",
+        }
+    }
 }
 
 /// One spot gauge taken.
@@ -1624,10 +1634,7 @@ pub fn run(
         kind: stop.kind.to_string(),
         message: stop.message.clone(),
         leg: stop.leg,
-        part: stop
-            .part
-            .and_then(|p| serde_json::to_value(p).ok())
-            .and_then(|v| v.as_str().map(String::from)),
+        part: stop.part.map(|p| p.key().into()),
     });
     let phase = if stop.kind == StopKind::Completed {
         Phase::Completed
@@ -1660,5 +1667,17 @@ pub fn run(
         truth,
         follow_up_legs: r.follow_up_legs,
         follow_up_done: follow_ups,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Part;
+
+    #[test]
+    fn a_parts_key_is_its_serde_name() {
+        for p in [Part::FrameSource, Part::Localizer, Part::Drive, Part::Probe] {
+            assert_eq!(serde_json::to_value(p).unwrap(), p.key());
+        }
     }
 }

@@ -100,7 +100,7 @@ impl Recorder {
             journal::JournalError::Io { path, source } => FolderError::Io { path, source },
             other => FolderError::Io {
                 path: journal_path.clone(),
-                source: std::io::Error::other(other.to_string()),
+                source: other.into(),
             },
         })?;
         Ok(Recorder {
@@ -176,12 +176,7 @@ impl Recorder {
         for sync in [self.track.sync(), self.scans.sync(), self.gauges.sync()] {
             sync.map_err(io)?;
         }
-        self.journal.append(event).map_err(|e| match e {
-            journal::JournalError::Io { path, source } => {
-                std::io::Error::new(source.kind(), format!("{}: {source}", path.display()))
-            }
-            other => std::io::Error::other(other.to_string()),
-        })
+        Ok(self.journal.append(event)?)
     }
 
     /// The scan rows written so far.

@@ -65,6 +65,12 @@ fn flag(f: &Flag) -> Value {
     v
 }
 
+/// `plan.json`'s text: the plan as pretty-printed JSON with a final line end (what a run
+/// folder holds and its journal's plan digest is taken of).
+pub fn to_text(plan: &Plan) -> String {
+    serde_json::to_string_pretty(&to_json(plan)).expect("a JSON value always prints") + "\n"
+}
+
 /// The plan as a JSON value.
 pub fn to_json(plan: &Plan) -> Value {
     let m = &plan.mission;

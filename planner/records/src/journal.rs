@@ -41,6 +41,19 @@ pub enum JournalError {
     },
 }
 
+impl From<JournalError> for std::io::Error {
+    /// The error as an I/O error that still names the journal (what the run's other record
+    /// errors become).
+    fn from(e: JournalError) -> Self {
+        match e {
+            JournalError::Io { path, source } => {
+                std::io::Error::new(source.kind(), format!("{}: {source}", path.display()))
+            }
+            other => std::io::Error::other(other.to_string()),
+        }
+    }
+}
+
 /// One record of the journal.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "event", rename_all = "kebab-case")]

@@ -6,8 +6,7 @@ use planner_plan::plan::Plan;
 use planner_records::journal::{self, Event};
 use planner_records::rows::{GaugeRow, ScanRow, TrackRow};
 use planner_records::summary::{
-    FollowUps, SUMMARY_FORMAT, Summary, SummaryCoverage, SummaryFrames, SummaryGauges, SummaryStop,
-    SummaryVerdict,
+    FollowUps, SUMMARY_FORMAT, Summary, SummaryCoverage, SummaryFrames, SummaryStop, SummaryVerdict,
 };
 use planner_records::{RecordError, RunFile, RunFolder, read_rows};
 use planner_results::Evaluation;
@@ -139,10 +138,6 @@ pub fn summary(
     let refused = track.iter().filter(|(_, t)| t.refused.is_some()).count();
     let th: Vec<f64> = gauges.iter().map(|(_, g)| g.thickness_mm.get()).collect();
     let r3 = |v: f64| (v * 1000.0).round() / 1000.0;
-    let some = !th.is_empty();
-    let min = th.iter().copied().fold(f64::INFINITY, f64::min);
-    let max = th.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let mean = th.iter().sum::<f64>() / th.len().max(1) as f64;
     let run_time_s = track.last().map_or(0.0, |(_, t)| t.time_s.get());
     let m = &plan.mission;
     Ok(Summary {
@@ -164,13 +159,7 @@ pub fn summary(
             planned_percent: r3(plan.coverage.plate * 100.0),
             achieved_percent: r3(e.coverage.plate * 100.0),
         },
-        gauges: SummaryGauges {
-            taken: gauges.len(),
-            planned: plan.layout.gauges.len(),
-            min_thickness_mm: some.then(|| r3(min)),
-            mean_thickness_mm: some.then(|| r3(mean)),
-            max_thickness_mm: some.then(|| r3(max)),
-        },
+        gauges: crate::report::gauge_figures(&th, plan.layout.gauges.len()),
         indications: e.indications.len(),
         indication_samples: Some(
             scans

@@ -28,18 +28,30 @@ fn figures(f: &planner_exec::stats::Figures) -> ErrorFigures {
 }
 
 /// `summary.json`.
-pub fn summary(plan: &Plan, run: &RunResult, e: &Evaluation, started_utc: &str) -> Summary {
-    let m = &plan.mission;
-    let th: Vec<f64> = run.gauges.iter().map(|g| g.thickness * 1e3).collect();
-    let (min, max) = th
+/// `summary.json`'s gauges: readings `th_mm` taken of `planned`.
+pub fn gauge_figures(th_mm: &[f64], planned: usize) -> SummaryGauges {
+    let (min, max) = th_mm
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
             (a.min(*v), b.max(*v))
         });
-    let mean = th.iter().sum::<f64>() / th.len().max(1) as f64;
+    let mean = th_mm.iter().sum::<f64>() / th_mm.len().max(1) as f64;
+    let r3 = |v: f64| (v * 1000.0).round() / 1000.0;
+    let some = !th_mm.is_empty();
+    SummaryGauges {
+        taken: th_mm.len(),
+        planned,
+        min_thickness_mm: some.then(|| r3(min)),
+        mean_thickness_mm: some.then(|| r3(mean)),
+        max_thickness_mm: some.then(|| r3(max)),
+    }
+}
+
+pub fn summary(plan: &Plan, run: &RunResult, e: &Evaluation, started_utc: &str) -> Summary {
+    let m = &plan.mission;
+    let th: Vec<f64> = run.gauges.iter().map(|g| g.thickness * 1e3).collect();
     let r1 = |v: f64| (v * 10.0).round() / 10.0;
     let r3 = |v: f64| (v * 1000.0).round() / 1000.0;
-    let some = !th.is_empty();
     Summary {
         format: SUMMARY_FORMAT.into(),
         mission: m.name.clone(),
@@ -52,11 +64,7 @@ pub fn summary(plan: &Plan, run: &RunResult, e: &Evaluation, started_utc: &str) 
             leg: run.stop.leg,
             time_s: r1(run.stop.time_s),
             // As the part serialises everywhere else (`frame-source`), not in words.
-            part: run
-                .stop
-                .part
-                .and_then(|p| serde_json::to_value(p).ok())
-                .and_then(|v| v.as_str().map(String::from)),
+            part: run.stop.part.map(|p| p.key().into()),
         },
         legs_done: run.legs_done,
         legs_total: run.legs_total,
@@ -70,13 +78,7 @@ pub fn summary(plan: &Plan, run: &RunResult, e: &Evaluation, started_utc: &str) 
             planned_percent: r3(plan.coverage.plate * 100.0),
             achieved_percent: r3(e.coverage.plate * 100.0),
         },
-        gauges: SummaryGauges {
-            taken: run.gauges.len(),
-            planned: plan.layout.gauges.len(),
-            min_thickness_mm: some.then(|| r3(min)),
-            mean_thickness_mm: some.then(|| r3(mean)),
-            max_thickness_mm: some.then(|| r3(max)),
-        },
+        gauges: gauge_figures(&th, plan.layout.gauges.len()),
         indications: e.indications.len(),
         indication_samples: Some(run.indications.len()),
         verdict: Some(SummaryVerdict {

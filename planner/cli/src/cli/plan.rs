@@ -84,7 +84,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         super::out(&follow_up_allowance(&plan))?;
     }
     if let Some(path) = &a.json {
-        let text = serde_json::to_string_pretty(&json::to_json(&plan))? + "\n";
+        let text = json::to_text(&plan);
         if json_to_stdout {
             std::io::stdout().write_all(text.as_bytes())?;
         } else {

@@ -47,7 +47,7 @@ fn rebuild(folder: &RunFolder, m: &planner_mission::Mission) -> Result<ExitCode>
     let plan = planner_plan::plan(m);
     // The journal names the plan the run drove: a planner that plans the mission otherwise
     // would report another inspection than the one recorded.
-    let plan_text = serde_json::to_string_pretty(&planner_plan::json::to_json(&plan))? + "\n";
+    let plan_text = planner_plan::json::to_text(&plan);
     if let Some(journal::Entry {
         event: journal::Event::Session { plan_sha256, .. },
         ..

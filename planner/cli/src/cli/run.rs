@@ -202,7 +202,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     if let Some(bridge) = bridge {
         rec.observe(bridge);
     }
-    let plan_text = serde_json::to_string_pretty(&json::to_json(&plan))? + "\n";
+    let plan_text = json::to_text(&plan);
     super::write_file(&folder.path(RunFile::Plan), &plan_text)?;
     // The journal's first entry names what the run was made from, so that a resumption can
     // tell the mission or its plan changed.
