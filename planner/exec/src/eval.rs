@@ -5,13 +5,11 @@ use crate::{RunOptions, backends, clock::SimClock, records::Recorder};
 use planner_depth_edge::{Config, DepthEdge, EdgeBleed, EdgeTruth, Mode, bleed};
 use planner_mission::file::FusionMode;
 use planner_plan::plan::{Plan, PlannedLeg};
-use planner_scene::{
-    Placement, Profile, Renderer, Scene, paper_plate, placements, reference_mount,
-};
+use planner_scene::{Placement, Profile, Scene, paper_plate, reference_mount};
 use planner_sdk::math::Point2;
 use planner_sdk::{
-    DepthFrame, EdgeSide, Guidance, Intrinsics, LegKind, Localization, LocalizationContext,
-    Localizer, PlateEdge, StopCondition, Travel,
+    DepthFrame, EdgeSide, Guidance, LegKind, Localization, LocalizationContext, Localizer,
+    PlateEdge, StopCondition, Travel,
 };
 use std::path::Path;
 
@@ -80,32 +78,21 @@ pub fn static_protocol(profile: &Profile, mode: Mode, seed: u64) -> StaticRow {
 fn on_rig(
     profile: &Profile,
     scene: &Scene,
-    (seed, noise_seed): (u64, u64),
+    seeds: (u64, u64),
     n: usize,
-    mut each: impl FnMut(&DepthFrame<'_>, &LocalizationContext<'_>, &Placement),
+    each: impl FnMut(&DepthFrame<'_>, &LocalizationContext<'_>, &Placement),
 ) {
     let mount = reference_mount();
-    let k = Intrinsics::D435_848X480;
-    let mut r = Renderer::new(noise_seed);
-    let mut data = Vec::new();
-    for p in placements(scene, &mount, k, EdgeSide::Right, seed, n) {
-        let mut shot = p.shot;
-        shot.mount.position.y += RIG_CAMERA_OFFSET;
-        r.render(scene, &shot, profile, &mut data);
-        let frame = DepthFrame {
-            data: &data,
-            intrinsics: &k,
-            time_s: 0.0,
-        };
-        let ctx = LocalizationContext {
-            mount: &mount,
-            plate_thickness: scene.thickness,
-            edge_side: EdgeSide::Right,
-            raster_start: None,
-            previous: None,
-        };
-        each(&frame, &ctx, &p);
-    }
+    planner_scene::each_frame(
+        scene,
+        profile,
+        &mount,
+        EdgeSide::Right,
+        seeds,
+        n,
+        RIG_CAMERA_OFFSET,
+        each,
+    );
 }
 
 /// The rig's camera bleed (right edge) measured on 30 placements (seeded apart from the

@@ -1,9 +1,11 @@
 //! The paper's static protocol (Section II.B, IV.A): the crawler lifted and set down again near
 //! 200 mm from the parallel edge and 1400 mm from the edge ahead, twenty times.
 
-use crate::{Rng, Scene, Shot, Truth, tilted, truth};
+use crate::{Profile, Renderer, Rng, Scene, Shot, Truth, tilted, truth};
 use planner_sdk::math::Point3;
-use planner_sdk::{CameraMount, EdgeSide, Intrinsics, PlateEdge, Pose2, Travel};
+use planner_sdk::{
+    CameraMount, DepthFrame, EdgeSide, Intrinsics, LocalizationContext, PlateEdge, Pose2, Travel,
+};
 
 /// The reference mount: 50 mm ahead of the crawler origin, 300 mm up, pitched 30° down.
 pub fn reference_mount() -> CameraMount {
@@ -70,4 +72,42 @@ pub fn placements(
             }
         })
         .collect()
+}
+
+/// Renders `n` [`placements`] of `scene` for a 848×480 D435 on `mount` with the edge on `side`
+/// (placements from `seed`, noise from `noise_seed`), the camera truly `camera_offset_y` m left
+/// of where the mount says, and hands each frame as the localizer is to see it (on the nominal
+/// mount, knowing nothing of its last fix) with its placement to `each`.
+#[allow(clippy::too_many_arguments)]
+pub fn each_frame(
+    scene: &Scene,
+    profile: &Profile,
+    mount: &CameraMount,
+    side: EdgeSide,
+    (seed, noise_seed): (u64, u64),
+    n: usize,
+    camera_offset_y: f64,
+    mut each: impl FnMut(&DepthFrame<'_>, &LocalizationContext<'_>, &Placement),
+) {
+    let k = Intrinsics::D435_848X480;
+    let mut r = Renderer::new(noise_seed);
+    let mut data = Vec::new();
+    for p in placements(scene, mount, k, side, seed, n) {
+        let mut shot = p.shot;
+        shot.mount.position.y += camera_offset_y;
+        r.render(scene, &shot, profile, &mut data);
+        let frame = DepthFrame {
+            data: &data,
+            intrinsics: &k,
+            time_s: 0.0,
+        };
+        let ctx = LocalizationContext {
+            mount,
+            plate_thickness: scene.thickness,
+            edge_side: side,
+            raster_start: None,
+            previous: None,
+        };
+        each(&frame, &ctx, &p);
+    }
 }

@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use planner_depth_edge::{Config, DepthEdge, EdgeBleed, EdgeTruth, Mode, bleed};
-use planner_scene::{Profile, Renderer, Scene, Truth, profile};
+use planner_scene::{Profile, Scene, Truth, profile};
 use planner_sdk::{
     CameraMount, DepthFrame, EdgeEstimate, EdgeSide, Intrinsics, Localization, LocalizationContext,
     Localizer,
@@ -51,30 +51,11 @@ fn each_frame(
     scene: &Scene,
     profile: &Profile,
     side: EdgeSide,
-    (seed, noise_seed): (u64, u64),
+    seeds: (u64, u64),
     n: usize,
-    mut each: impl FnMut(&DepthFrame<'_>, &LocalizationContext<'_>, &Placement),
+    each: impl FnMut(&DepthFrame<'_>, &LocalizationContext<'_>, &Placement),
 ) {
-    let k = Intrinsics::D435_848X480;
-    let mount = nominal_mount();
-    let mut r = Renderer::new(noise_seed);
-    let mut data = Vec::new();
-    for p in planner_scene::placements(scene, &mount, k, side, seed, n) {
-        r.render(scene, &p.shot, profile, &mut data);
-        let frame = DepthFrame {
-            data: &data,
-            intrinsics: &k,
-            time_s: 0.0,
-        };
-        let ctx = LocalizationContext {
-            mount: &mount,
-            plate_thickness: scene.thickness,
-            edge_side: side,
-            raster_start: None,
-            previous: None,
-        };
-        each(&frame, &ctx, &p);
-    }
+    planner_scene::each_frame(scene, profile, &nominal_mount(), side, seeds, n, 0.0, each);
 }
 
 /// The camera's bleed on `side` measured as `planner calibrate` does, on 30 placements of
