@@ -35,13 +35,25 @@ impl Clock for SimClock {
 #[derive(Debug)]
 pub struct WallClock {
     start: Instant,
+    unix_ns: i64,
 }
 
 impl Default for WallClock {
     fn default() -> Self {
         WallClock {
             start: Instant::now(),
+            unix_ns: std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_nanos() as i64),
         }
+    }
+}
+
+impl WallClock {
+    /// Nanoseconds since the Unix epoch at run time 0: what stamps for other tools are
+    /// counted from, so that they agree with the pace the loop keeps.
+    pub fn unix_ns_at_start(&self) -> i64 {
+        self.unix_ns
     }
 }
 

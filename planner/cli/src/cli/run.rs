@@ -125,9 +125,16 @@ pub fn run(a: Args) -> Result<ExitCode> {
         opts.start = Some(Default::default());
     }
     stop_on_signals(&opts)?;
+    // The run's time 0 on the wall: the bridge stamps from it, the loop keeps its pace.
+    let mut wall_clock = planner_exec::clock::WallClock::default();
     // Joined before the run folder exists, so that a bridge that cannot start leaves nothing.
     let bridge = if a.ros2 {
-        Some(ros2_bridge(&a, &plan, &opts)?)
+        Some(ros2_bridge(
+            &a,
+            &plan,
+            &opts,
+            wall_clock.unix_ns_at_start(),
+        )?)
     } else {
         None
     };
@@ -241,7 +248,6 @@ pub fn run(a: Args) -> Result<ExitCode> {
     };
     // Hardware keeps the wall clock's pace; watched live, a simulated run goes at that pace too.
     let mut sim_clock = SimClock::default();
-    let mut wall_clock = planner_exec::clock::WallClock::default();
     let clock: &mut dyn planner_exec::clock::Clock =
         if a.live.is_some() || a.ros2 || a.real_time || b.real_time {
             &mut wall_clock
@@ -433,9 +439,11 @@ fn ros2_bridge(
     a: &Args,
     plan: &planner_plan::plan::Plan,
     opts: &RunOptions,
+    epoch_ns: i64,
 ) -> Result<Box<dyn planner_exec::telemetry::Telemetry>> {
     use planner_telemetry::ros2::{Bridge, Plugins, Ros2Options, checked_domain};
     let mut o = Ros2Options::from_env()?;
+    o.epoch_ns = epoch_ns;
     if let Some(d) = a.ros2_domain {
         o.domain_id = checked_domain(d)?;
     }
@@ -467,6 +475,7 @@ fn ros2_bridge(
     _: &Args,
     _: &planner_plan::plan::Plan,
     _: &RunOptions,
+    _: i64,
 ) -> Result<Box<dyn planner_exec::telemetry::Telemetry>> {
     anyhow::bail!(
         "--ros2: this planner was built without ROS 2 support; build it with `cargo build --release -p planner --features ros2`"
