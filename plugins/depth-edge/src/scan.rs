@@ -121,8 +121,18 @@ pub fn scan(
 ) -> Option<(f64, f64)> {
     let line = Line::new(lv, data, width, start, step, n);
     let at = |i: usize| line.class(lv, i);
+    // Leftwards past a nearer surface's side the floor is what the second imager cannot see:
+    // a band with no depth that grows as the step nears the camera, wider than any gap a plate
+    // run tolerates. Only with the floor after it is it taken for that band.
+    let occluded = if step.0 < 0 {
+        MAX_GAP + occlusion_band(lv, start).ceil() as usize
+    } else {
+        MAX_GAP
+    };
     let mut run = 0usize;
     let mut gap = 0usize;
+    // Whether the pixels since the last plate one all had no depth.
+    let mut only_missing = true;
     let mut last_plate: Option<usize> = None;
     let mut i = 0;
     while i < n {
@@ -135,6 +145,7 @@ pub fn scan(
                 }
                 run += 1;
                 gap = 0;
+                only_missing = true;
                 last_plate = Some(i);
             }
             Class::Missing => {
@@ -169,14 +180,26 @@ pub fn scan(
                     }
                 }
                 gap += 1;
+                only_missing = false;
             }
         }
-        if gap > MAX_GAP {
+        if gap > MAX_GAP && !(only_missing && gap <= occluded) {
             run = 0;
         }
         i += 1;
     }
     None
+}
+
+/// Width in pixels of the band the second imager cannot see beside a step of the plate's
+/// thickness at the plate pixel `at`: the disparity difference f·B·(1/Z_top − 1/Z_floor), where
+/// along one ray Z_floor = Z_top·(H + t)/H for a camera H above the top.
+fn occlusion_band(lv: &Levelled, at: (isize, isize)) -> f64 {
+    let Some((_, z)) = lv.on_plate(at.0 as f64, at.1 as f64) else {
+        return 0.0;
+    };
+    let h = (lv.centre.z - lv.plate_z).max(1e-3);
+    lv.k.fx * planner_sdk::camera::D435_BASELINE * lv.thickness / (z.max(1e-3) * (h + lv.thickness))
 }
 
 /// The plate-plane point of sub-pixel (u, v), with its range.

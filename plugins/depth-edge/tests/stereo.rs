@@ -151,3 +151,72 @@ fn the_per_pixel_stress_profiles_are_refused_or_within_20_mm() {
         }
     }
 }
+
+/// Followed on the left up to the edge ahead, the raster shortened to its nearest rows: there
+/// the floor beside the plate is a band the second imager cannot see, wider than a gap in a
+/// plate run (4–7 px for 40 mm at 0.4–0.55 m), and the edge is still found on every frame.
+#[test]
+fn a_left_edge_is_found_across_the_occluded_band_near_the_edge_ahead() {
+    use planner_depth_edge::{Config, DepthEdge};
+    use planner_scene::{Renderer, Shot};
+    use planner_sdk::{
+        DepthFrame, EdgeEstimate, EstimateQuality, Intrinsics, Localization, LocalizationContext,
+        Localizer, Pose2,
+    };
+    let k = Intrinsics::D435_848X480;
+    let mount = nominal_mount();
+    let p = steel();
+    let mut r = Renderer::new(5);
+    let mut data = Vec::new();
+    for thickness in [0.012, 0.040] {
+        let scene = Scene::flat(2.0, 1.0, thickness);
+        let mut loc = DepthEdge::new(Config {
+            min_edge_points: 20,
+            ..Config::default()
+        });
+        for (i, ahead) in [0.46, 0.50, 0.54, 0.58].into_iter().enumerate() {
+            let (lateral, skew) = (0.214, (i as f64 - 1.5) * 0.2f64.to_radians());
+            let pose = Pose2::new(scene.length - ahead, scene.width - lateral, skew);
+            let shot = Shot {
+                pose,
+                mount,
+                intrinsics: k,
+            };
+            r.render(&scene, &shot, &p, &mut data);
+            let previous = EdgeEstimate {
+                edge_side: EdgeSide::Left,
+                parallel_distance: lateral,
+                skew: 0.0,
+                perpendicular_distance: Some(ahead),
+                quality: EstimateQuality::default(),
+            };
+            let ctx = LocalizationContext {
+                mount: &mount,
+                plate_thickness: thickness,
+                edge_side: EdgeSide::Left,
+                raster_start: None,
+                previous: Some(&previous),
+            };
+            let frame = DepthFrame {
+                data: &data,
+                intrinsics: &k,
+                time_s: 0.0,
+            };
+            match loc.localize(&frame, &ctx).unwrap() {
+                Localization::Estimate(e) => {
+                    let err = (e.parallel_distance - lateral).abs() * 1e3;
+                    assert!(
+                        err < 5.0,
+                        "{} mm plate, {ahead} m from the edge ahead: {err:.1} mm off",
+                        thickness * 1e3
+                    );
+                }
+                Localization::Refused(why) => panic!(
+                    "{} mm plate, {ahead} m from the edge ahead: refused ({})",
+                    thickness * 1e3,
+                    why.reason
+                ),
+            }
+        }
+    }
+}
