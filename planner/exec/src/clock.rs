@@ -71,3 +71,24 @@ impl Clock for WallClock {
         }
     }
 }
+
+/// A clock that reads `offset` seconds ahead of another: a resumed run goes on from the mission
+/// time its last session reached, so that its records' times keep increasing.
+pub struct Offset<'a> {
+    /// The clock the loop waits on.
+    pub inner: &'a mut dyn Clock,
+    /// Mission time at the inner clock's 0, s.
+    pub offset: f64,
+}
+
+impl Clock for Offset<'_> {
+    fn now(&self) -> f64 {
+        self.inner.now() + self.offset
+    }
+    fn wait_until(&mut self, t: f64) {
+        self.inner.wait_until(t - self.offset);
+    }
+    fn is_wall(&self) -> bool {
+        self.inner.is_wall()
+    }
+}

@@ -19,6 +19,7 @@ pub mod guard;
 pub mod isolate;
 pub mod records;
 pub mod registry;
+pub mod resume;
 pub mod stats;
 pub mod supervisor;
 pub mod telemetry;
@@ -65,6 +66,9 @@ const MOST_FRAMES_REFUSED: Real = 0.5;
 /// rows fall towards the image's left band and a thick plate's corner hides the floor), m.
 const BLIND_MARGIN: Real = 0.2;
 
+/// Frames a resumption waits, standing, for the fix that shows where the crawler is.
+const RELOCALIZE_FRAMES: usize = 20;
+
 /// Why a run ended: its kind, as `summary.json` and the log write it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StopKind {
@@ -90,6 +94,8 @@ pub enum StopKind {
     LegOverrun,
     /// The run's records could not be written.
     RecordError,
+    /// Resuming, the crawler's re-localization disagreed with where the journal left it.
+    NotWherePlaced,
 }
 
 impl StopKind {
@@ -107,6 +113,7 @@ impl StopKind {
             StopKind::StopCommand => "stop-command",
             StopKind::LegOverrun => "leg-overrun",
             StopKind::RecordError => "record-error",
+            StopKind::NotWherePlaced => "not-where-placed",
         }
     }
 }
@@ -304,6 +311,30 @@ pub struct RunOptions {
     /// leg warns once when the disk has less free than the rest of the mission needs (0: no
     /// check).
     pub bytes_per_s: Real,
+    /// Go on with a run an earlier session left unfinished, from the start of the leg it was
+    /// in (`planner resume`).
+    pub resume: Option<ResumeFrom>,
+}
+
+/// Where a resumed run goes on from: the legs as the run had queued them (follow-ups and
+/// re-planning included), the one to drive first, and what was done before it.
+#[derive(Debug, Clone)]
+pub struct ResumeFrom {
+    /// The legs as queued when the run was interrupted.
+    pub queue: Vec<PlannedLeg>,
+    /// Index in `queue` of the leg to drive first: the interrupted one, from its start.
+    pub next: usize,
+    /// The estimated pose where that leg starts (where the crawler is placed), plate frame.
+    pub pose: Pose2,
+    /// Legs, scan legs and follow-up legs done before it.
+    pub done: (usize, usize, usize),
+    /// Lines scanned before it (indices into the layout's lines).
+    pub lines: Vec<usize>,
+    /// Planned gauges taken before it (indices into the layout's gauges).
+    pub gauges: Vec<usize>,
+    /// How far the first fix may be from `pose` and still be where the crawler was placed:
+    /// distance to the followed edge, m, and skew, radians.
+    pub agree: (Real, Real),
 }
 
 impl std::fmt::Debug for RunOptions {
@@ -848,6 +879,88 @@ impl Runner<'_> {
             }
             Err(e) => Err(self.fault(Part::Localizer, &e, Some(leg))),
         }
+    }
+
+    /// Resuming: before anything moves, the crawler localizes on the leg it is to drive and
+    /// must be where the journal left it (within `agree`: distance to the edge, m; skew, rad);
+    /// else the run stops naming both. A leg driven on odometry has no edge to check against:
+    /// the crawler is taken to be where it was placed, and the log says so.
+    fn placed_where_journaled(
+        &mut self,
+        leg: &PlannedLeg,
+        agree: (Real, Real),
+    ) -> Result<(), Halt> {
+        let lf = LegFrame::new(self.plan, leg);
+        if lf.localize.is_none() {
+            let _ = self.rec.log(
+                self.t,
+                Level::Warning,
+                &format!(
+                    "resuming on leg {}, driven on odometry: no edge to re-localize against; the crawler is taken to be at ({:.0}, {:.0}) mm as placed",
+                    leg.number,
+                    self.pose.x * 1e3,
+                    self.pose.y * 1e3
+                ),
+            );
+            return Ok(());
+        }
+        let expected = lf.state_of(&self.pose);
+        let mut fusion = self.leg_fusion(&lf);
+        let mut last = String::from("no frame");
+        for _ in 0..RELOCALIZE_FRAMES {
+            let (fix, refused) = self.localize(&lf, &mut fusion, leg.number)?;
+            if let Some(e) = fix {
+                let (de, dpsi) = (
+                    e.parallel_distance - expected.e,
+                    wrap(e.skew - expected.psi),
+                );
+                if de.abs() > agree.0 || dpsi.abs() > agree.1 {
+                    return Err(self.halt(
+                        StopKind::NotWherePlaced,
+                        format!(
+                            "re-localized {:.0} mm from the {} edge at {:.2}° skew, where the journal left it {:.0} mm at {:.2}° (limits {:.0} mm, {:.1}°): place the crawler at ({:.0}, {:.0}) mm heading {:.1}°, the start of leg {}, and resume again",
+                            e.parallel_distance * 1e3,
+                            lf.side,
+                            e.skew.to_degrees(),
+                            expected.e * 1e3,
+                            expected.psi.to_degrees(),
+                            agree.0 * 1e3,
+                            agree.1.to_degrees(),
+                            self.pose.x * 1e3,
+                            self.pose.y * 1e3,
+                            self.pose.heading.to_degrees(),
+                            leg.number
+                        ),
+                        Some(leg.number),
+                    ));
+                }
+                let _ = self.rec.log(
+                    self.t,
+                    Level::Info,
+                    &format!(
+                        "re-localized before resuming: {:.1} mm from the edge ({:+.1} mm from the journal's), skew {:.2}° ({:+.2}°)",
+                        e.parallel_distance * 1e3,
+                        de * 1e3,
+                        e.skew.to_degrees(),
+                        dpsi.to_degrees()
+                    ),
+                );
+                return Ok(());
+            }
+            if let Some(why) = refused {
+                last = why;
+            }
+            self.t += self.dt;
+            self.clock.wait_until(self.t);
+        }
+        Err(self.halt(
+            StopKind::NotWherePlaced,
+            format!(
+                "no edge fix in {RELOCALIZE_FRAMES} frames before resuming (last: {last}): the crawler cannot be shown to be at the start of leg {}",
+                leg.number
+            ),
+            Some(leg.number),
+        ))
     }
 
     /// Starts every back end, in one place: the camera, the localizer and the probe, then the
@@ -1431,8 +1544,12 @@ pub fn run(
         t: clock.now(),
         dt,
         enc: Default::default(),
-        // The crawler knows where it was put down, not how askew: the first fix tells.
-        pose: Pose2::new(start.x, start.y, m.start.travel.heading()),
+        // The crawler knows where it was put down, not how askew: the first fix tells. Resumed,
+        // it was put down where the journal left it.
+        pose: opts.resume.as_ref().map_or(
+            Pose2::new(start.x, start.y, m.start.travel.heading()),
+            |r| r.pose,
+        ),
         driven: 0.0,
         frames: 0,
         refused_frames: 0,
@@ -1473,11 +1590,12 @@ pub fn run(
             plan.legs.len()
         ),
     );
-    let mut legs_done = 0;
-    let mut scan_done = 0;
-    let mut follow_ups = 0;
-    let mut done_lines: Vec<usize> = Vec::new();
-    let mut legs_total = plan.legs.len();
+    let resume = opts.resume.clone();
+    let (mut legs_done, mut scan_done, mut follow_ups) =
+        resume.as_ref().map_or((0, 0, 0), |r| r.done);
+    let mut done_lines: Vec<usize> = resume.as_ref().map_or_else(Vec::new, |r| r.lines.clone());
+    let taken_before: Vec<usize> = resume.as_ref().map_or_else(Vec::new, |r| r.gauges.clone());
+    let mut legs_total = resume.as_ref().map_or(plan.legs.len(), |r| r.queue.len());
     let mut last_leg = None;
     let outcome = (|| -> Result<(), Halt> {
         r.wait_for_start()?;
@@ -1489,10 +1607,23 @@ pub fn run(
         let (t, enc) = (r.t, r.enc);
         r.rec.notify(|o| o.encoders(t, &enc));
         r.sup.arm(true);
-        let mut queue: Vec<PlannedLeg> = plan.legs.clone();
-        let mut k = 0;
+        let (mut queue, mut k) = match &resume {
+            Some(r) => (r.queue.clone(), r.next),
+            None => (plan.legs.clone(), 0),
+        };
+        if let Some(from) = &resume {
+            r.time_left = queue[k..].iter().map(|l| l.duration).sum();
+            if let Some(leg) = queue.get(k) {
+                r.placed_where_journaled(leg, from.agree)?;
+            }
+        }
+        let resumed_at = resume.as_ref().map(|r| r.next);
         while k < queue.len() {
-            let leg = queue[k].clone();
+            let mut leg = queue[k].clone();
+            if resumed_at == Some(k) {
+                // Placed facing the leg's way: its pivot was made by hand.
+                leg.turn_before_deg = 0.0;
+            }
             let kind = if leg.follow_up {
                 "scan, follow-up"
             } else {
@@ -1555,7 +1686,11 @@ pub fn run(
                 let after = extra
                     .last()
                     .map_or((r.pose.point(), leg.travel), |l| (l.to, l.travel));
-                let taken: Vec<usize> = r.result_gauges.iter().map(|g| g.gauge).collect();
+                let taken: Vec<usize> = taken_before
+                    .iter()
+                    .copied()
+                    .chain(r.result_gauges.iter().map(|g| g.gauge))
+                    .collect();
                 let rest = planner_plan::plan::replan_rest(
                     plan,
                     &done_lines,

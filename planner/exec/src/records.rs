@@ -117,6 +117,59 @@ impl Recorder {
         })
     }
 
+    /// The record files of the run folder `lock` holds, gone on with for a resumption after
+    /// the journal entries `read` found: rows and journal lines torn by the interruption are
+    /// cut off (they were never records), the rest kept as they are and appended to. Returns
+    /// the recorder and the bytes cut.
+    pub fn resume(lock: RunLock, read: &journal::Read) -> Result<(Recorder, u64), FolderError> {
+        let folder = lock.folder().clone();
+        let csv = |e: RecordError| match e {
+            RecordError::Io { path, source } => FolderError::Io { path, source },
+            RecordError::Row {
+                path,
+                line,
+                message,
+            } => FolderError::Io {
+                path: path.clone(),
+                source: std::io::Error::other(format!("{}:{line}: {message}", path.display())),
+            },
+        };
+        let log_path = folder.path(RunFile::Log);
+        let log = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&log_path)
+            .map_err(|source| FolderError::Io {
+                path: log_path,
+                source,
+            })?;
+        let journal_path = folder.path(RunFile::Journal);
+        let journal = Journal::resume(&journal_path, read).map_err(|e| match e {
+            journal::JournalError::Io { path, source } => FolderError::Io { path, source },
+            other => FolderError::Io {
+                path: journal_path.clone(),
+                source: other.into(),
+            },
+        })?;
+        let (track, a) = CsvWriter::append(&folder.path(RunFile::Track)).map_err(csv)?;
+        let (gauges, b) = CsvWriter::append(&folder.path(RunFile::Gauges)).map_err(csv)?;
+        let (scans, c) = CsvWriter::append(&folder.path(RunFile::Scans)).map_err(csv)?;
+        Ok((
+            Recorder {
+                journal,
+                observers: Vec::new(),
+                track,
+                gauges,
+                scans,
+                log: BufWriter::new(log),
+                folder,
+                kept_scans: Vec::new(),
+                kept_gauges: Vec::new(),
+                _lock: lock,
+            },
+            a + b + c + read.torn_bytes as u64,
+        ))
+    }
+
     /// The run folder.
     pub fn dir(&self) -> &Path {
         self.folder.dir()

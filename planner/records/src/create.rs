@@ -93,6 +93,33 @@ impl RunFolder {
     }
 }
 
+impl RunFolder {
+    /// Locks the existing run folder at `dir` to go on with its run (a resumption): refused
+    /// while a live process holds it; a lock its dead writer left (a power cut, a kill) is
+    /// taken over.
+    pub fn reopen(dir: &Path) -> Result<RunLock, FolderError> {
+        if !dir.is_dir() {
+            return Err(io(dir)(std::io::Error::new(
+                std::io::ErrorKind::NotFound,
+                "no such run folder",
+            )));
+        }
+        if let Some(pid) = live_lock(dir) {
+            return Err(FolderError::Locked {
+                dir: dir.to_path_buf(),
+                pid,
+            });
+        }
+        let lock = dir.join(RunFile::Lock.name());
+        match std::fs::remove_file(&lock) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(io(&lock)(e)),
+        }
+        RunLock::take(RunFolder::at(dir))
+    }
+}
+
 /// The process whose lock holds `dir`, if that process is alive.
 pub fn live_lock(dir: &Path) -> Option<u32> {
     let text = std::fs::read_to_string(dir.join(RunFile::Lock.name())).ok()?;

@@ -116,6 +116,59 @@ impl<T: Serialize + DeserializeOwned> CsvWriter<T> {
         })
     }
 
+    /// Goes on with the record file at `path`, written by an earlier session of the run: its
+    /// header must be this file's, and a row torn by a power cut after the last line end is cut
+    /// off first (it was never a row; appending after it would glue the next row to it).
+    /// Returns the writer and the bytes cut.
+    pub fn append(path: &Path) -> Result<(Self, u64), RecordError> {
+        let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let whole = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        let header = columns::<T>().join(",");
+        let first = bytes.split(|&b| b == b'\n').next().unwrap_or_default();
+        if whole == 0 || first != header.as_bytes() {
+            return Err(RecordError::Row {
+                path: path.to_path_buf(),
+                line: 1,
+                message: format!("not this record file's header (expected {header:?})"),
+            });
+        }
+        let rows = bytes[..whole].iter().filter(|&&b| b == b'\n').count() as u64 - 1;
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .and_then(|f| {
+                f.set_len(whole as u64)?;
+                f.sync_all()?;
+                Ok(f)
+            })
+            .map_err(|source| RecordError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?;
+        let mut file = file;
+        use std::io::Seek;
+        file.seek(std::io::SeekFrom::End(0))
+            .map_err(|source| RecordError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?;
+        let w = csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(file);
+        Ok((
+            CsvWriter {
+                path: path.to_path_buf(),
+                w,
+                rows,
+                _row: PhantomData,
+            },
+            (bytes.len() - whole) as u64,
+        ))
+    }
+
     /// Appends a row and flushes it.
     pub fn row(&mut self, row: &T) -> Result<(), RecordError> {
         self.w.serialize(row).map_err(|e| io(&self.path, e))?;

@@ -154,6 +154,22 @@ pub enum Event {
         /// The estimated pose the re-planning started from, mm.
         from_mm: [f64; 2],
     },
+    /// A session went on with a run an earlier one left unfinished: the leg it was in is
+    /// driven again from its start, and what that leg had recorded is superseded.
+    Resumed {
+        /// Mission time the session goes on from, s.
+        time_s: f64,
+        /// The session, from 2.
+        session: u32,
+        /// The leg driven again from its start (none: the run was between legs).
+        leg: Option<usize>,
+        /// The rows the interrupted leg had written, superseded by its second pass.
+        superseded: RowSpan,
+        /// Bytes of rows torn by the interruption, cut off the record files.
+        cut_bytes: u64,
+        /// The session's Foxglove recording (a new file per session).
+        recording: Option<String>,
+    },
     /// The session ended.
     Stop {
         /// Mission time, s.
@@ -179,6 +195,64 @@ pub struct RowCounts {
     pub scans: u64,
     /// `gauges.csv`.
     pub gauges: u64,
+}
+
+/// Rows `from + 1 ..= to` of each record file (headers not counted).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RowSpan {
+    /// Rows before the span.
+    pub from: RowCounts,
+    /// The span's last rows.
+    pub to: RowCounts,
+}
+
+impl RowSpan {
+    /// Whether row `row` (from 1) of `file` lies in the span; files without rows in the
+    /// journal's counts never do.
+    pub fn holds(&self, file: crate::RunFile, row: u64) -> bool {
+        let pick = |c: &RowCounts| match file {
+            crate::RunFile::Track => Some(c.track),
+            crate::RunFile::Scans => Some(c.scans),
+            crate::RunFile::Gauges => Some(c.gauges),
+            _ => None,
+        };
+        matches!((pick(&self.from), pick(&self.to)), (Some(a), Some(b)) if row > a && row <= b)
+    }
+}
+
+/// The rows of `file` in `folder` the run stands by: every whole row but those a resumption
+/// superseded (a leg's first pass, driven again), as its journal says. Rows come with their
+/// line numbers; without a journal every row counts.
+pub fn current_rows<T: serde::de::DeserializeOwned>(
+    folder: &crate::RunFolder,
+    file: crate::RunFile,
+) -> Result<Vec<(u64, T)>, crate::RecordError> {
+    let rows = crate::read_rows::<T>(&folder.path(file))?;
+    let path = folder.path(crate::RunFile::Journal);
+    let spans: Vec<RowSpan> = match read(&path) {
+        Ok(r) => r
+            .entries
+            .iter()
+            .filter_map(|e| match &e.event {
+                Event::Resumed { superseded, .. } => Some(*superseded),
+                _ => None,
+            })
+            .collect(),
+        Err(JournalError::Io { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {
+            Vec::new()
+        }
+        Err(e) => {
+            return Err(crate::RecordError::Io {
+                path,
+                source: e.into(),
+            });
+        }
+    };
+    // A row's line is its number plus the header's.
+    Ok(rows
+        .into_iter()
+        .filter(|(line, _)| !spans.iter().any(|s| s.holds(file, line - 1)))
+        .collect())
 }
 
 /// A numbered journal entry.

@@ -8,7 +8,7 @@ use planner_records::rows::{GaugeRow, ScanRow, TrackRow};
 use planner_records::summary::{
     FollowUps, SUMMARY_FORMAT, Summary, SummaryCoverage, SummaryFrames, SummaryStop, SummaryVerdict,
 };
-use planner_records::{RecordError, RunFile, RunFolder, read_rows};
+use planner_records::{RecordError, RunFile, RunFolder};
 use planner_results::Evaluation;
 use thiserror::Error;
 
@@ -29,7 +29,14 @@ pub enum RebuildError {
 /// How the run ended, as its journal tells: its stop entry, or, when the journal ends without
 /// one, an interruption after the last entry.
 pub fn stop_of(read: &journal::Read) -> SummaryStop {
-    let last = read.entries.iter().rev().find_map(|e| match &e.event {
+    // The last session's: an earlier session's stop is what it was resumed from.
+    let begun = read
+        .entries
+        .iter()
+        .rposition(|e| matches!(e.event, Event::Resumed { .. }))
+        .unwrap_or(0);
+    let session = &read.entries[begun..];
+    let last = session.iter().rev().find_map(|e| match &e.event {
         Event::Stop {
             time_s,
             kind,
@@ -49,7 +56,7 @@ pub fn stop_of(read: &journal::Read) -> SummaryStop {
         return stop;
     }
     let (mut time_s, mut leg, mut in_leg) = (0.0, None, false);
-    for e in &read.entries {
+    for e in session {
         match &e.event {
             Event::LegStarted {
                 time_s: t, leg: l, ..
@@ -64,7 +71,8 @@ pub fn stop_of(read: &journal::Read) -> SummaryStop {
             Event::Gauge { time_s: t, .. }
             | Event::ScanClosed { time_s: t, .. }
             | Event::Indication { time_s: t, .. }
-            | Event::FollowUp { time_s: t, .. } => time_s = *t,
+            | Event::FollowUp { time_s: t, .. }
+            | Event::Resumed { time_s: t, .. } => time_s = *t,
             Event::Session { .. } | Event::Stop { .. } => {}
         }
     }
@@ -128,9 +136,9 @@ pub fn summary(
             _ => {}
         }
     }
-    let track = read_rows::<TrackRow>(&folder.path(RunFile::Track))?;
-    let gauges = read_rows::<GaugeRow>(&folder.path(RunFile::Gauges))?;
-    let scans = read_rows::<ScanRow>(&folder.path(RunFile::Scans))?;
+    let track = journal::current_rows::<TrackRow>(folder, RunFile::Track)?;
+    let gauges = journal::current_rows::<GaugeRow>(folder, RunFile::Gauges)?;
+    let scans = journal::current_rows::<ScanRow>(folder, RunFile::Scans)?;
     let localized = track
         .iter()
         .filter(|(_, t)| t.meas_edge_mm.is_some())

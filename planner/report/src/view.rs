@@ -4,6 +4,7 @@
 //! writes a revision, so that both reports are drawn from the same figures.
 
 use planner_exec::RunResult;
+use planner_records::journal::current_rows;
 use planner_records::rows::{GaugeRow, ScanRow, TrackRow};
 use planner_records::{RecordError, RunFile, RunFolder, read_rows};
 use planner_sdk::math::{Point2, Real};
@@ -105,7 +106,9 @@ impl RunView {
                 v.refused_at.push(at);
             }
         }
-        for (_, g) in read_rows::<GaugeRow>(&folder.path(RunFile::Gauges))? {
+        // The path is all that was driven; what was measured, less a resumption's superseded
+        // first pass of a leg.
+        for (_, g) in current_rows::<GaugeRow>(folder, RunFile::Gauges)? {
             v.gauges.push(GaugeView {
                 id: g.id.clone(),
                 planned: p(g.planned_x_mm.get(), g.planned_y_mm.get()),
@@ -114,7 +117,7 @@ impl RunView {
                 time_s: g.time_s.get(),
             });
         }
-        for (_, s) in read_rows::<ScanRow>(&folder.path(RunFile::Scans))? {
+        for (_, s) in current_rows::<ScanRow>(folder, RunFile::Scans)? {
             if let (Some(d), Some(a)) = (s.indication_depth_mm, s.indication_amplitude_percent) {
                 v.seen.push(SeenView {
                     leg: s.leg,

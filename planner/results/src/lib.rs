@@ -548,10 +548,11 @@ pub fn evaluate_folder(
     criteria: &Criteria,
     folder: &run_folder::RunFolder,
 ) -> Result<(Evaluation, Vec<Reading>), run_folder::RecordError> {
-    use planner_records::read_rows;
+    use planner_records::journal::current_rows;
     use planner_records::rows::{GaugeRow, ScanRow};
-    let scans = read_rows::<ScanRow>(&folder.path(RunFile::Scans))?;
-    let gauges = read_rows::<GaugeRow>(&folder.path(RunFile::Gauges))?;
+    // A resumed run stands by the second pass of the leg it was interrupted in.
+    let scans = current_rows::<ScanRow>(folder, RunFile::Scans)?;
+    let gauges = current_rows::<GaugeRow>(folder, RunFile::Gauges)?;
     let scans: Vec<ScanRow> = scans.into_iter().map(|(_, r)| r).collect();
     let gauges: Vec<GaugeRow> = gauges.into_iter().map(|(_, r)| r).collect();
     evaluate_rows(plan, criteria, folder, &scans, &gauges)

@@ -11,6 +11,7 @@ mod plugins;
 mod render;
 mod replay;
 mod report;
+mod resume;
 mod run;
 mod schema;
 mod validate;
@@ -65,6 +66,9 @@ enum Command {
     Calibrate(calibrate::Args),
     /// Re-evaluate a finished run against its requirement or another one.
     Report(report::Args),
+    /// Go on with a run that did not complete (killed, the power cut, a stop), in its folder:
+    /// the interrupted leg again from its start, then the rest.
+    Resume(resume::Args),
     /// Print a run's report.html to an A4 PDF (with headless Chromium).
     Pdf(pdf::Args),
     /// List the plugins, or show one plugin's documentation and configuration schema.
@@ -109,6 +113,7 @@ pub fn main() -> ExitCode {
         Command::Eval(a) => eval::run(a),
         Command::Plugins(a) => plugins::run(a),
         Command::Report(a) => report::run(a),
+        Command::Resume(a) => resume::run(a),
         Command::Pdf(a) => pdf::run(a),
         Command::Drive(a) => drive::run(a),
         Command::Replay(a) => replay::run(a),

@@ -411,7 +411,7 @@ fn is_loopback(host: &str) -> bool {
 /// Ctrl-C, SIGTERM (what systemd, docker and supervisors send) and SIGHUP (a closed terminal)
 /// e-stop the run: the supervisor quick-stops the drive at once, even with the loop held in a
 /// back-end call; the run then ends with its records closed and its report written (exit 4).
-fn stop_on_signals(opts: &RunOptions) -> Result<()> {
+pub(super) fn stop_on_signals(opts: &RunOptions) -> Result<()> {
     use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
     let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP])
         .context("cannot install the signal handlers")?;

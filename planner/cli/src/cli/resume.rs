@@ -1,0 +1,389 @@
+//! `planner resume RUN_DIR [--yes]`: goes on with a run that did not complete (killed, the
+//! power cut, a stop), in the same run folder. It checks the mission and its plan are the ones
+//! the journal names, shows what was done and what is left, asks once, re-localizes the crawler
+//! where the journal left it before anything moves, drives the interrupted leg again from its
+//! start and the rest after it, and writes the summary, evaluation and report of the whole
+//! inspection. The earlier session's documents are kept under `sessions/N/`; its records are
+//! appended to, never rewritten (a row torn by the interruption is cut off first).
+
+use super::run::{EXIT_STOPPED, stop_on_signals, utc_now};
+use anyhow::{Context, Result};
+use planner_exec::RunOptions;
+use planner_exec::clock::{Clock, Offset, SimClock, WallClock};
+use planner_exec::records::Recorder;
+use planner_exec::resume::{Resumption, from_journal};
+use planner_records::journal::{self, Event, RowSpan};
+use planner_records::rows::TrackRow;
+use planner_records::{RunFile, RunFolder, read_rows};
+use planner_report::view::RunView;
+use planner_report::{rebuild, record};
+use std::io::BufRead;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// How far the first fix may be from where the journal left the crawler: distance to the
+/// followed edge, mm, and skew, degrees (a crawler placed by hand within a few centimetres and
+/// degrees of the mark).
+const AGREE_MM: f64 = 30.0;
+const AGREE_DEG: f64 = 3.0;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The run folder of the run to go on with.
+    run: PathBuf,
+    /// Resume without asking (after the preview).
+    #[arg(long)]
+    yes: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    /// Go at the wall clock's pace (hardware always does).
+    #[arg(long)]
+    real_time: bool,
+    /// Let the mission load plugin libraries from its own `plugin_path` (see `planner run`).
+    #[arg(long)]
+    allow_plugin_path: bool,
+}
+
+/// The documents the last session wrote, moved under `sessions/N/` so that the whole
+/// inspection's can take their place; nothing is deleted.
+const DOCUMENTS: [RunFile; 6] = [
+    RunFile::Summary,
+    RunFile::Report,
+    RunFile::Evaluation,
+    RunFile::Indications,
+    RunFile::GaugeGrid,
+    RunFile::ReportJson,
+];
+
+/// The earlier documents' new place: `sessions/N` for the first N not taken.
+fn keep_documents(folder: &RunFolder, session: u32) -> Result<Option<PathBuf>> {
+    let present: Vec<RunFile> = DOCUMENTS
+        .into_iter()
+        .filter(|f| folder.path(*f).exists())
+        .collect();
+    if present.is_empty() {
+        return Ok(None);
+    }
+    let to = (session - 1..)
+        .map(|n| folder.dir().join("sessions").join(n.to_string()))
+        .find(|p| !p.exists())
+        .expect("a free name");
+    std::fs::create_dir_all(&to).with_context(|| format!("cannot make {}", to.display()))?;
+    for f in present {
+        let dest = to.join(f.name());
+        std::fs::rename(folder.path(f), &dest)
+            .with_context(|| format!("cannot move {} to {}", f.name(), dest.display()))?;
+    }
+    Ok(Some(to))
+}
+
+/// The run's mission and plan, if they are the ones its journal names; else why not.
+fn checked(
+    folder: &RunFolder,
+    read: &journal::Read,
+) -> Result<(planner_mission::Mission, planner_plan::plan::Plan)> {
+    let dir = folder.dir().display();
+    let Some(Event::Session {
+        mission_sha256,
+        plan_sha256,
+        ..
+    }) = read.entries.first().map(|e| &e.event)
+    else {
+        anyhow::bail!("{dir}: the journal does not begin with its session entry; not resumed");
+    };
+    let mission_path = folder.path(RunFile::Mission);
+    let text =
+        std::fs::read(&mission_path).with_context(|| format!("{dir} is not a run folder"))?;
+    let now = journal::sha256_hex(&text);
+    if now != *mission_sha256 {
+        anyhow::bail!(
+            "{}: the mission was changed after the run (SHA-256 {} now, {} in the journal); a \
+             resumption goes on with the mission that was run, nothing else: not resumed",
+            mission_path.display(),
+            &now[..12],
+            &mission_sha256[..12]
+        );
+    }
+    let m = planner_mission::load(&mission_path)?;
+    let plan = planner_plan::plan(&m);
+    let plan_now = journal::sha256_hex(planner_plan::json::to_text(&plan).as_bytes());
+    if plan_now != *plan_sha256 {
+        let recorded = std::fs::read_to_string(folder.path(RunFile::Plan))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
+        let legs_then = recorded
+            .as_ref()
+            .and_then(|v| v["legs"].as_array().map(Vec::len));
+        anyhow::bail!(
+            "{dir}: this planner plans the mission differently from the run's plan ({} legs now{}; \
+             plan SHA-256 {} now, {} in the journal; another version?): not resumed",
+            plan.legs.len(),
+            legs_then.map_or(String::new(), |n| format!(", {n} in plan.json")),
+            &plan_now[..12],
+            &plan_sha256[..12]
+        );
+    }
+    Ok((m, plan))
+}
+
+/// A leg's kind as the log names it.
+fn kind_label(leg: &planner_plan::plan::PlannedLeg) -> &'static str {
+    match (leg.follow_up, leg.kind) {
+        (true, _) => "scan, follow-up",
+        (false, planner_sdk::LegKind::Scan) => "scan",
+        (false, planner_sdk::LegKind::Gauge) => "gauge",
+        (false, planner_sdk::LegKind::Transit) => "transit",
+    }
+}
+
+/// What the resumption will do, as `planner plan` shows a plan.
+fn preview(dir: &Path, plan: &planner_plan::plan::Plan, r: &Resumption, covered: f64) -> String {
+    let f = &r.from;
+    let mut s = format!(
+        "{}: mission {}, session {} (the last ended: {})\n  done: {} of {} legs ({} scan lines, {} gauges), {:.1} % of the plate scanned\n",
+        dir.display(),
+        plan.mission.name,
+        r.session,
+        r.last_stop,
+        f.next,
+        f.queue.len(),
+        f.lines.len(),
+        f.gauges.len(),
+        covered * 100.0
+    );
+    if let Some(leg) = f.queue.get(f.next) {
+        s += &format!(
+            "  {} leg {} ({}{}): driven again from its start{}\n",
+            if r.interrupted.is_some() {
+                "interrupted:"
+            } else {
+                "next:"
+            },
+            leg.number,
+            kind_label(leg),
+            leg.line
+                .map_or(String::new(), |l| format!(", line {}", l + 1)),
+            if r.interrupted.is_some() {
+                "; what it recorded before is kept and marked superseded"
+            } else {
+                ""
+            }
+        );
+        s += &format!(
+            "  place the crawler at ({:.0}, {:.0}) mm, heading {:.1}°: it re-localizes there before moving (within {AGREE_MM:.0} mm and {AGREE_DEG:.0}°)\n",
+            f.pose.x * 1e3,
+            f.pose.y * 1e3,
+            f.pose.heading.to_degrees()
+        );
+    }
+    let rest = &f.queue[f.next.min(f.queue.len())..];
+    s += &format!(
+        "  to drive: {} legs, about {:.0} s\n",
+        rest.len(),
+        rest.iter().map(|l| l.duration).sum::<f64>()
+    );
+    for leg in rest {
+        s += &format!(
+            "    leg {:>3}  {:<16} {:<6} ({:.0}, {:.0}) → ({:.0}, {:.0}) mm\n",
+            leg.number,
+            kind_label(leg),
+            leg.travel.to_string(),
+            leg.from.x * 1e3,
+            leg.from.y * 1e3,
+            leg.to.x * 1e3,
+            leg.to.y * 1e3
+        );
+    }
+    s
+}
+
+fn confirmed() -> Result<bool> {
+    eprint!("resume? [y/N] ");
+    let mut line = String::new();
+    std::io::stdin().lock().read_line(&mut line)?;
+    Ok(matches!(line.trim(), "y" | "Y" | "yes"))
+}
+
+pub fn run(a: Args) -> Result<ExitCode> {
+    let folder = RunFolder::at(&a.run);
+    let dir = a.run.display().to_string();
+    if let Some(pid) = planner_records::create::live_lock(&a.run) {
+        anyhow::bail!("{dir}: a run is writing this folder (process {pid}); not resumed");
+    }
+    let read = journal::read(&folder.path(RunFile::Journal))
+        .with_context(|| format!("{dir}: no journal to resume from"))?;
+    let (mut m, plan) = checked(&folder, &read)?;
+    let r = from_journal(&plan, &read, (AGREE_MM / 1e3, AGREE_DEG.to_radians())).map_err(|e| {
+        anyhow::anyhow!(
+            "{}: {e}: not resumed",
+            folder.path(RunFile::Journal).display()
+        )
+    })?;
+    let (so_far, _) = planner_results::evaluate_folder(&plan, &m.acceptance, &folder)?;
+    print!("{}", preview(&a.run, &plan, &r, so_far.coverage.plate));
+    if !a.yes && !confirmed()? {
+        eprintln!("not resumed; nothing changed");
+        return Ok(ExitCode::from(super::EXIT_USAGE));
+    }
+    // Nothing before this point wrote anything.
+    let lock = planner_records::RunFolder::reopen(&a.run)?;
+    let (mut rec, cut) = Recorder::resume(lock, &read)
+        .with_context(|| format!("cannot go on with the records in {dir}"))?;
+    if let Some(to) = keep_documents(&folder, r.session)? {
+        eprintln!(
+            "the last session's summary and report are kept in {}",
+            to.display()
+        );
+    }
+    let recording_name = format!("run-{}.mcap", r.session);
+    let mission_text = std::fs::read_to_string(folder.path(RunFile::Mission))?;
+    let plugins = [
+        ("localization", m.localization.plugin.plugin.as_str()),
+        ("source", m.localization.source.name()),
+        ("drive", m.drive.plugin.as_str()),
+        ("probe", m.probe.plugin.plugin.as_str()),
+    ];
+    let recording_path = folder.dir().join(&recording_name);
+    let recording = planner_telemetry::recording::Recording::create(
+        &recording_path,
+        &plan,
+        &mission_text,
+        &plugins,
+    )
+    .with_context(|| format!("cannot create {}", recording_path.display()))?;
+    rec.observe(Box::new(recording));
+    // The records' times go on from the last one written.
+    let last_track = read_rows::<TrackRow>(&folder.path(RunFile::Track))
+        .ok()
+        .and_then(|rows| rows.last().map(|(_, t)| t.time_s.get()))
+        .unwrap_or(0.0);
+    let dt = 1.0 / m.control.rate_hz;
+    let t0 = r.last_time_s.max(last_track) + dt;
+    let now_rows = rec.rows();
+    rec.journal(Event::Resumed {
+        time_s: (t0 * 1e3).round() / 1e3,
+        session: r.session,
+        leg: r.interrupted,
+        superseded: RowSpan {
+            from: r.kept_rows,
+            to: now_rows,
+        },
+        cut_bytes: cut,
+        recording: Some(recording_name.clone()),
+    })
+    .with_context(|| format!("cannot append to the journal in {dir}"))?;
+    let _ = rec.log(
+        t0,
+        planner_exec::telemetry::Level::Info,
+        &format!(
+            "session {}: resumed{}; {} bytes torn by the interruption cut off; recording {recording_name}",
+            r.session,
+            r.interrupted
+                .map_or(String::new(), |l| format!(" at the start of leg {l}")),
+            cut
+        ),
+    );
+    // The crawler stands where the journal left it (in simulation, it is put there).
+    m.start.pose = r.from.pose;
+    let trust = planner_plugin_host::Trust {
+        mission_paths: a.allow_plugin_path,
+    };
+    let mut b = planner_exec::backends::build_trusting(&m, trust)?;
+    let mut opts = RunOptions {
+        resume: Some(r.from.clone()),
+        ..RunOptions::default()
+    };
+    stop_on_signals(&opts)?;
+    let stalled = a.run.clone();
+    opts.on_stall = Some(std::sync::Arc::new(move |why: &str| {
+        eprintln!(
+            "planner: {why}; ending the process. The records up to the last tick are in {}",
+            stalled.display()
+        );
+        std::process::exit(i32::from(EXIT_STOPPED));
+    }));
+    let (mut sim, mut wall) = (SimClock::default(), WallClock::default());
+    let inner: &mut dyn Clock = if a.real_time || b.real_time {
+        &mut wall
+    } else {
+        &mut sim
+    };
+    let mut clock = Offset { inner, offset: t0 };
+    let bar = if a.quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new(r.from.queue.len() as u64)
+    };
+    let mut progress = |p: &planner_exec::Progress| bar.set_position(p.leg as u64);
+    let result = planner_exec::run(&plan, &mut b, &mut rec, &mut clock, &opts, &mut progress);
+    bar.finish_and_clear();
+    let mut unwritten: Vec<String> = Vec::new();
+    if let Err((name, e)) = rec.close_observers(result.stop.time_s) {
+        unwritten.push(format!("cannot finish {name}: {e}"));
+    }
+    drop(rec);
+    // The whole inspection, every session's records, from the folder.
+    let read = journal::read(&folder.path(RunFile::Journal))?;
+    let (mut e, readings) = planner_results::evaluate_folder(&plan, &m.acceptance, &folder)?;
+    let stop = rebuild::stop_of(&read);
+    if stop.kind != "completed" {
+        e.incomplete(&format!("{}: {}", stop.kind, stop.message));
+    }
+    let summary = rebuild::summary(&plan, &folder, &read, &e)?;
+    let revision = planner_records::evaluation::RevisionDoc {
+        number: 1,
+        evaluated_utc: utc_now().1,
+    };
+    let inspected = summary.started_utc.clone();
+    if let Err(err) = planner_results::write_files(
+        &plan,
+        &m.acceptance,
+        &e,
+        &readings,
+        &folder,
+        &inspected,
+        revision.clone(),
+    ) {
+        unwritten.push(format!("cannot write the evaluation in {dir}: {err}"));
+    }
+    let view = RunView::read(&folder)?;
+    let html = record::document(&plan, &view, &summary, &e, &revision, &inspected);
+    for (file, text) in [
+        (
+            RunFile::Summary,
+            serde_json::to_string_pretty(&summary)? + "\n",
+        ),
+        (RunFile::Report, html),
+    ] {
+        if let Err(err) = super::write_file(&folder.path(file), &text) {
+            unwritten.push(format!("{err:#}"));
+        }
+    }
+    let mut lines = super::verdict_lines(&m.name, &e);
+    lines.push(format!(
+        "  run: {} — {} of {} legs over {} sessions, {:.1} % of the plate scanned",
+        summary.stop.message,
+        summary.legs_done,
+        summary.legs_total,
+        r.session,
+        e.coverage.plate * 100.0
+    ));
+    lines.push(format!(
+        "  report: {}",
+        folder.path(RunFile::Report).display()
+    ));
+    super::out(&lines.join("\n"))?;
+    for u in &unwritten {
+        eprintln!("error: {u}");
+    }
+    if result.stop.kind == planner_exec::StopKind::Completed && unwritten.is_empty() {
+        Ok(super::verdict_exit(&e))
+    } else {
+        eprintln!(
+            "{dir}: stopped ({}): {}",
+            result.stop.kind, result.stop.message
+        );
+        Ok(ExitCode::from(EXIT_STOPPED))
+    }
+}
