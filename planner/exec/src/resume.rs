@@ -140,7 +140,8 @@ pub fn from_journal(
                 in_leg = None;
                 k += 1;
             }
-            Event::Gauge { gauge, .. } => pending.push(*gauge),
+            // The journal numbers gauges from 1.
+            Event::Gauge { gauge, .. } => pending.push(gauge.saturating_sub(1)),
             Event::FollowUp {
                 around, from_mm, ..
             } => {

@@ -131,7 +131,15 @@ pub fn live_lock(dir: &Path) -> Option<u32> {
 /// held).
 fn alive(pid: u32) -> bool {
     if cfg!(target_os = "linux") {
-        Path::new(&format!("/proc/{pid}")).exists()
+        // A killed writer not yet reaped by its parent is a zombie: dead, whatever /proc says.
+        match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
+            Ok(stat) => !matches!(
+                stat.rsplit_once(')')
+                    .and_then(|(_, rest)| rest.trim_start().chars().next()),
+                Some('Z' | 'X')
+            ),
+            Err(_) => false,
+        }
     } else {
         true
     }
