@@ -16,5 +16,6 @@ mod patterns;
 mod plugins;
 mod properties;
 mod recording;
+mod resume;
 mod run;
 mod verdict;

@@ -1019,7 +1019,23 @@ fn a_full_disk_stops_the_run_naming_the_file_and_tears_no_document() {
         .collect();
     let journal = planner_records::journal::read(&out.join("journal.log"));
     let scans = std::fs::read_to_string(out.join("scans.csv")).unwrap_or_default();
+    // Space freed (the file system made larger), the run goes on where it stopped and completes.
+    let grown = Command::new("mount")
+        .args(["-o", "remount,size=512m", dir.to_str().unwrap()])
+        .status()
+        .is_ok_and(|s| s.success());
+    let resumed = grown.then(|| planner(&["resume", out.to_str().unwrap(), "--yes", "--quiet"]));
+    let resumed_summary = std::fs::read_to_string(out.join("summary.json")).unwrap_or_default();
     let _ = Command::new("umount").arg(&dir).status();
+    if let Some(r) = resumed {
+        assert!(
+            matches!(r.status.code(), Some(0 | 5 | 6)),
+            "resumed after the disk was freed: {}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+        let s: Value = serde_json::from_str(&resumed_summary).unwrap();
+        assert_eq!(s["completed"], true, "{}", s["stop"]);
+    }
     assert_eq!(o.status.code(), Some(4), "{err}");
     assert!(err.contains("No space left on device"), "{err}");
     // Said before the start: the disk cannot hold the mission.

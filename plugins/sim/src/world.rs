@@ -17,6 +17,46 @@ const INCLUSION_REFLECTIVITY: Real = 0.35;
 const INCLUSION_SHADOW: Real = 0.3;
 /// Amplitude noise, standard deviation, of the back wall's height.
 const NOISE: Real = 0.02;
+/// Cell of the noise field, m. In a plate the noise of a line scan is mostly the steel's own
+/// (grain and scatterers under the probe), so it belongs to the place, not the moment: the same
+/// spot scanned again reads the same, and a footprint a millimetre off nearly so. Smaller than
+/// any probe's beam, so the field varies along a line as grain noise does.
+const NOISE_CELL: Real = 0.005;
+
+/// The standard normal value the seed gives the noise field's grid node (i, j) of `field`.
+fn node_normal(seed: u64, field: u64, i: i64, j: i64) -> Real {
+    let mix = |mut z: u64| {
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    };
+    let h = mix(seed ^ mix(field ^ mix((i as u64) ^ mix(j as u64 ^ 0x9E37_79B9_7F4A_7C15))));
+    let u1 = ((h >> 11) as Real + 0.5) / (1u64 << 53) as Real;
+    let u2 = ((mix(h) >> 11) as Real + 0.5) / (1u64 << 53) as Real;
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+/// A standard normal field over the plate: the grid nodes' values bilinearly interpolated and
+/// rescaled by their weights' norm, so that it is N(0, 1) at every point and continuous.
+fn noise_at(seed: u64, field: u64, p: Point2) -> Real {
+    let (gx, gy) = (p.x / NOISE_CELL, p.y / NOISE_CELL);
+    let (i, j) = (gx.floor() as i64, gy.floor() as i64);
+    let (fx, fy) = (gx - i as Real, gy - j as Real);
+    let w = [
+        (1.0 - fx) * (1.0 - fy),
+        fx * (1.0 - fy),
+        (1.0 - fx) * fy,
+        fx * fy,
+    ];
+    let n = [
+        node_normal(seed, field, i, j),
+        node_normal(seed, field, i + 1, j),
+        node_normal(seed, field, i, j + 1),
+        node_normal(seed, field, i + 1, j + 1),
+    ];
+    let norm = w.iter().map(|v| v * v).sum::<Real>().sqrt();
+    w.iter().zip(n).map(|(w, n)| w * n).sum::<Real>() / norm
+}
 
 /// What kind of flaw.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -326,8 +366,9 @@ impl World {
                 best = Some((d.depth, amplitude));
             }
         }
-        let noise = self.rng.normal() * NOISE;
-        let echo_noise = self.rng.normal() * NOISE;
+        let at = self.probe_point();
+        let noise = noise_at(self.cfg.seed, 1, at) * NOISE;
+        let echo_noise = noise_at(self.cfg.seed, 2, at) * NOISE;
         ScanSample {
             back_wall: (back_wall.max(0.0) - noise.abs()).clamp(0.0, 1.0),
             indication: best
@@ -408,6 +449,30 @@ mod tests {
         }
         assert!((w.pose().heading - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
         assert!((w.pose().x - 0.6).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_scan_noise_belongs_to_the_place_and_has_its_spread() {
+        let p = Point2::new(0.7, 0.3);
+        assert_eq!(noise_at(7, 1, p), noise_at(7, 1, p));
+        // A millimetre off, nearly the same; another seed or field, another value.
+        let near = noise_at(7, 1, Point2::new(0.701, 0.3));
+        assert!((near - noise_at(7, 1, p)).abs() < 0.8);
+        assert_ne!(noise_at(8, 1, p), noise_at(7, 1, p));
+        assert_ne!(noise_at(7, 2, p), noise_at(7, 1, p));
+        // Standard normal over the plate.
+        let v: Vec<Real> = (0..20_000)
+            .map(|k| {
+                noise_at(
+                    3,
+                    1,
+                    Point2::new(k as Real * 0.0037, (k % 97) as Real * 0.011),
+                )
+            })
+            .collect();
+        let mean = v.iter().sum::<Real>() / v.len() as Real;
+        let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<Real>() / v.len() as Real).sqrt();
+        assert!(mean.abs() < 0.03 && (sd - 1.0).abs() < 0.03, "{mean} {sd}");
     }
 
     #[test]

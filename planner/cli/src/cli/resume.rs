@@ -43,6 +43,46 @@ pub struct Args {
     /// Let the mission load plugin libraries from its own `plugin_path` (see `planner run`).
     #[arg(long)]
     allow_plugin_path: bool,
+    /// Simulation only: where the simulated crawler is put down, instead of where the preview
+    /// asks (to rehearse a crawler placed wrong: its re-localization then refuses).
+    #[arg(long, value_name = "X_MM,Y_MM,HEADING_DEG")]
+    sim_placed: Option<String>,
+}
+
+/// `X_MM,Y_MM,HEADING_DEG` as a pose, m and radians.
+fn parse_pose(s: &str) -> Result<planner_sdk::Pose2> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| anyhow::anyhow!("--sim-placed {s}: give X_MM,Y_MM,HEADING_DEG"))?;
+    let [x, y, h] = v[..] else {
+        anyhow::bail!("--sim-placed {s}: give X_MM,Y_MM,HEADING_DEG");
+    };
+    Ok(planner_sdk::Pose2::new(x / 1e3, y / 1e3, h.to_radians()))
+}
+
+/// Rows of each record file the journal counts must be there: fewer is a journal that is not
+/// these records' (another run's), and nothing is resumed.
+fn records_hold(folder: &RunFolder, r: &Resumption) -> Result<()> {
+    let k = r.kept_rows;
+    for (file, counted) in [
+        (RunFile::Track, k.track),
+        (RunFile::Scans, k.scans),
+        (RunFile::Gauges, k.gauges),
+    ] {
+        let path = folder.path(file);
+        let bytes =
+            std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
+        let rows = (bytes.iter().filter(|&&b| b == b'\n').count() as u64).saturating_sub(1);
+        if rows < counted {
+            anyhow::bail!(
+                "{}: {rows} rows, where the journal counts {counted} (a journal from another run?): not resumed",
+                path.display()
+            );
+        }
+    }
+    Ok(())
 }
 
 /// The documents the last session wrote, moved under `sessions/N/` so that the whole
@@ -220,6 +260,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
             folder.path(RunFile::Journal).display()
         )
     })?;
+    records_hold(&folder, &r)?;
+    let placed = a.sim_placed.as_deref().map(parse_pose).transpose()?;
     let (so_far, _) = planner_results::evaluate_folder(&plan, &m.acceptance, &folder)?;
     print!("{}", preview(&a.run, &plan, &r, so_far.coverage.plate));
     if !a.yes && !confirmed()? {
@@ -285,7 +327,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         ),
     );
     // The crawler stands where the journal left it (in simulation, it is put there).
-    m.start.pose = r.from.pose;
+    m.start.pose = placed.unwrap_or(r.from.pose);
     let trust = planner_plugin_host::Trust {
         mission_paths: a.allow_plugin_path,
     };
