@@ -113,15 +113,23 @@ fn assert_records_whole(dir: &Path, what: &str) {
         ended.values().all(|&n| n == 1),
         "{what}: legs ended {ended:?}"
     );
-    // Each line's kept samples are one pass: along the line, never back over itself.
+    // Each leg's kept samples are one pass: ever further from its first, never back over
+    // the line (a second pass kept beside the first would start again near it).
     let scans = current_rows::<ScanRow>(&folder, RunFile::Scans).unwrap();
-    let mut by_leg: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
+    let mut by_leg: BTreeMap<usize, Vec<(f64, f64)>> = BTreeMap::new();
     for (_, s) in &scans {
-        by_leg.entry(s.leg).or_default().push(s.time_s.get());
+        by_leg
+            .entry(s.leg)
+            .or_default()
+            .push((s.x_mm.get(), s.y_mm.get()));
     }
-    for (leg, times) in by_leg {
+    for (leg, at) in by_leg {
+        let d: Vec<f64> = at
+            .iter()
+            .map(|p| (p.0 - at[0].0).hypot(p.1 - at[0].1))
+            .collect();
         assert!(
-            times.windows(2).all(|w| w[0] < w[1]),
+            d.windows(2).all(|w| w[1] > w[0] - 1.0),
             "{what}: leg {leg}'s kept samples are not one pass"
         );
     }
