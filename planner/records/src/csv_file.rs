@@ -297,4 +297,39 @@ mod tests {
         assert_eq!(rows.len(), 3);
         assert!(rows.iter().all(|(_, r)| r.x_mm == 1234.5));
     }
+
+    #[test]
+    fn appending_goes_on_after_the_last_whole_row_and_refuses_another_file() {
+        let dir = std::env::temp_dir().join(format!("records-append-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("rows.csv");
+        let mut w = CsvWriter::<Row>::create(&p).unwrap();
+        for i in 0..2 {
+            w.row(&Row {
+                time_s: i as f64,
+                x_mm: 1.5,
+            })
+            .unwrap();
+        }
+        drop(w);
+        let mut bytes = std::fs::read(&p).unwrap();
+        bytes.extend_from_slice(b"2.0,1");
+        std::fs::write(&p, &bytes).unwrap();
+        let (mut w, cut) = CsvWriter::<Row>::append(&p).unwrap();
+        assert_eq!((w.rows(), cut), (2, 5));
+        w.row(&Row {
+            time_s: 2.0,
+            x_mm: 7.25,
+        })
+        .unwrap();
+        drop(w);
+        let rows = read_rows::<Row>(&p).unwrap();
+        assert_eq!(rows.len(), 3);
+        assert_eq!((rows[2].0, rows[2].1.x_mm), (4, 7.25));
+        // Another record file's header: not appended to.
+        std::fs::write(&p, "time_s,y_mm\n1,2\n").unwrap();
+        let e = CsvWriter::<Row>::append(&p).err().unwrap().to_string();
+        let _ = std::fs::remove_dir_all(&dir);
+        assert!(e.contains("not this record file's header"), "{e}");
+    }
 }

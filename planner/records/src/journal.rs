@@ -544,4 +544,59 @@ mod tests {
             "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
         );
     }
+
+    #[test]
+    fn a_resumptions_superseded_rows_are_left_out_of_the_current_ones() {
+        let dir = scratch("superseded");
+        let folder = crate::RunFolder::at(dir.parent().unwrap());
+        let mut w =
+            crate::CsvWriter::<crate::rows::GaugeRow>::create(&folder.path(crate::RunFile::Gauges))
+                .unwrap();
+        let zero = crate::Fixed::new(0.0);
+        let row = |id: &str| crate::rows::GaugeRow {
+            id: id.into(),
+            x_mm: zero,
+            y_mm: zero,
+            thickness_mm: crate::Fixed::new(12.0),
+            time_s: crate::Fixed::new(1.0),
+            leg: 1,
+            planned_x_mm: zero,
+            planned_y_mm: zero,
+            true_x_mm: None,
+            true_y_mm: None,
+        };
+        for id in ["G1", "G2", "G2", "G3"] {
+            w.row(&row(id)).unwrap();
+        }
+        let mut j = Journal::create(&folder.path(crate::RunFile::Journal)).unwrap();
+        let span = RowSpan {
+            from: RowCounts {
+                gauges: 1,
+                ..RowCounts::default()
+            },
+            to: RowCounts {
+                gauges: 2,
+                ..RowCounts::default()
+            },
+        };
+        j.append(Event::Resumed {
+            time_s: 2.0,
+            session: 2,
+            leg: Some(1),
+            superseded: span,
+            cut_bytes: 0,
+            recording: None,
+        })
+        .unwrap();
+        assert!(!span.holds(crate::RunFile::Gauges, 1) && span.holds(crate::RunFile::Gauges, 2));
+        assert!(!span.holds(crate::RunFile::Scans, 2) && !span.holds(crate::RunFile::Log, 2));
+        let kept: Vec<String> =
+            current_rows::<crate::rows::GaugeRow>(&folder, crate::RunFile::Gauges)
+                .unwrap()
+                .into_iter()
+                .map(|(_, g)| g.id)
+                .collect();
+        let _ = std::fs::remove_dir_all(dir.parent().unwrap());
+        assert_eq!(kept, ["G1", "G2", "G3"]);
+    }
 }

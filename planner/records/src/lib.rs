@@ -82,6 +82,17 @@ impl RunFile {
         RunFile::Lock,
     ];
 
+    /// The documents a session writes as it ends (its summary, evaluation and report), as
+    /// opposed to the records it writes as it goes.
+    pub const DOCUMENTS: [RunFile; 6] = [
+        RunFile::Summary,
+        RunFile::Report,
+        RunFile::Evaluation,
+        RunFile::Indications,
+        RunFile::GaugeGrid,
+        RunFile::ReportJson,
+    ];
+
     /// Its file name.
     pub fn name(self) -> &'static str {
         match self {

@@ -205,6 +205,29 @@ pub fn read_settings(p: &std::path::Path) -> anyhow::Result<serde_json::Value> {
 }
 
 /// Writes a file of the run or plan, naming it when that fails.
+/// A session's closing documents, `summary.json` and `report.html`, each written whole; what
+/// cannot be written is said in the list returned, and the other still tried.
+pub fn write_documents(
+    folder: &planner_records::RunFolder,
+    summary: &planner_records::Summary,
+    html: String,
+) -> anyhow::Result<Vec<String>> {
+    use planner_records::RunFile;
+    let mut unwritten = Vec::new();
+    for (file, text) in [
+        (
+            RunFile::Summary,
+            serde_json::to_string_pretty(summary)? + "\n",
+        ),
+        (RunFile::Report, html),
+    ] {
+        if let Err(e) = write_file(&folder.path(file), &text) {
+            unwritten.push(format!("{e:#}"));
+        }
+    }
+    Ok(unwritten)
+}
+
 pub fn write_file(path: &std::path::Path, text: &str) -> anyhow::Result<()> {
     use anyhow::Context;
     planner_records::document::write_whole(path, text.as_bytes())

@@ -85,20 +85,11 @@ fn records_hold(folder: &RunFolder, r: &Resumption) -> Result<()> {
     Ok(())
 }
 
-/// The documents the last session wrote, moved under `sessions/N/` so that the whole
-/// inspection's can take their place; nothing is deleted.
-const DOCUMENTS: [RunFile; 6] = [
-    RunFile::Summary,
-    RunFile::Report,
-    RunFile::Evaluation,
-    RunFile::Indications,
-    RunFile::GaugeGrid,
-    RunFile::ReportJson,
-];
+/// Moves the documents the last session wrote under `sessions/N/` (the first N not taken), so
+/// that the whole inspection's can take their place; nothing is deleted. Returns where.
 
-/// The earlier documents' new place: `sessions/N` for the first N not taken.
 fn keep_documents(folder: &RunFolder, session: u32) -> Result<Option<PathBuf>> {
-    let present: Vec<RunFile> = DOCUMENTS
+    let present: Vec<RunFile> = RunFile::DOCUMENTS
         .into_iter()
         .filter(|f| folder.path(*f).exists())
         .collect();
@@ -391,17 +382,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     let view = RunView::read(&folder)?;
     let html = record::document(&plan, &view, &summary, &e, &revision, &inspected);
-    for (file, text) in [
-        (
-            RunFile::Summary,
-            serde_json::to_string_pretty(&summary)? + "\n",
-        ),
-        (RunFile::Report, html),
-    ] {
-        if let Err(err) = super::write_file(&folder.path(file), &text) {
-            unwritten.push(format!("{err:#}"));
-        }
-    }
+    unwritten.extend(super::write_documents(&folder, &summary, html)?);
     let mut lines = super::verdict_lines(&m.name, &e);
     lines.push(format!(
         "  run: {} — {} of {} legs over {} sessions, {:.1} % of the plate scanned",

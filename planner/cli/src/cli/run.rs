@@ -322,17 +322,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let view = planner_report::view::RunView::of_run(&plan, &result);
     let html =
         planner_report::record::document(&plan, &view, &summary, &evaluation, &revision, &iso);
-    for (file, text) in [
-        (
-            RunFile::Summary,
-            serde_json::to_string_pretty(&summary)? + "\n",
-        ),
-        (RunFile::Report, html),
-    ] {
-        if let Err(e) = super::write_file(&folder.path(file), &text) {
-            unwritten.push(format!("{e:#}"));
-        }
-    }
+    unwritten.extend(super::write_documents(&folder, &summary, html)?);
     let mut lines = super::verdict_lines(&m.name, &evaluation);
     lines.push(format!(
         "  run: {} — {} of {} legs, {:.1} % of the plate scanned, {} of {} gauges",
