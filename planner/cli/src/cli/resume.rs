@@ -87,7 +87,6 @@ fn records_hold(folder: &RunFolder, r: &Resumption) -> Result<()> {
 
 /// Moves the documents the last session wrote under `sessions/N/` (the first N not taken), so
 /// that the whole inspection's can take their place; nothing is deleted. Returns where.
-
 fn keep_documents(folder: &RunFolder, session: u32) -> Result<Option<PathBuf>> {
     let present: Vec<RunFile> = RunFile::DOCUMENTS
         .into_iter()
