@@ -188,6 +188,11 @@ fn a_run_killed_anywhere_resumes_to_the_same_inspection() {
             "{what}: coverage {cover} % vs {want_cover} %"
         );
         assert_records_whole(&dir, &what);
+        let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+        assert!(
+            html.contains("Interrupted and resumed"),
+            "{what}: the report does not say"
+        );
         let _ = std::fs::remove_dir_all(&dir);
     };
     // Two at a time: each is one process, the machine has cores for two.

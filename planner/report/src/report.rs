@@ -325,9 +325,31 @@ pub fn run_html(plan: &Plan, run: &RunView, summary: &Summary) -> String {
         ),
         None => String::new(),
     };
+    let mut resumed = String::new();
+    for r in &run.resumptions {
+        let _ = write!(
+            resumed,
+            "<li>session {} from {:.1} s: {}</li>",
+            r.session,
+            r.time_s,
+            match r.leg {
+                Some(leg) => format!(
+                    "leg {leg} driven again from its start; its first pass ({} scan samples, {} gauges) kept in the records and superseded",
+                    r.superseded.0, r.superseded.1
+                ),
+                None => "resumed between legs; nothing superseded".into(),
+            }
+        );
+    }
+    if !resumed.is_empty() {
+        resumed = format!(
+            "<p class=\"stop\" style=\"background:#fff3e0\"><b>Interrupted and resumed</b> ({} time(s)):</p><ul>{resumed}</ul>",
+            run.resumptions.len()
+        );
+    }
     let s = summary;
     format!(
-        "<h2>The run</h2><p class=\"stop\" style=\"background:{stop_bg}\"><b>{stop_kind}</b>: {stop_msg}</p>\
+        "<h2>The run</h2><p class=\"stop\" style=\"background:{stop_bg}\"><b>{stop_kind}</b>: {stop_msg}</p>{resumed}\
          <table><tr><th>Plate</th><td>{plate} — {l:.0} × {w:.0} × {t} mm {material}{grade}{heat}</td></tr>\
          <tr><th>Pattern</th><td>{preset}</td></tr>\
          <tr><th>Legs</th><td>{done} of {total} driven ({scans} of {scan_total} scan legs)</td></tr>\

@@ -52,6 +52,21 @@ pub struct RunView {
     pub gauges: Vec<GaugeView>,
     /// The samples with an echo.
     pub seen: Vec<SeenView>,
+    /// Each resumption of the run, in order.
+    pub resumptions: Vec<ResumedView>,
+}
+
+/// A resumption, as the journal recorded it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ResumedView {
+    /// The session it began.
+    pub session: u32,
+    /// Mission time, s.
+    pub time_s: Real,
+    /// The leg driven again from its start, if the run was in one.
+    pub leg: Option<usize>,
+    /// Scan samples and gauges of that leg's first pass, superseded.
+    pub superseded: (u64, u64),
 }
 
 fn p(x: Real, y: Real) -> Point2 {
@@ -90,6 +105,7 @@ impl RunView {
                     back_wall: i.back_wall,
                 })
                 .collect(),
+            resumptions: Vec::new(),
         }
     }
 
@@ -126,6 +142,26 @@ impl RunView {
                     amplitude: a.get() / 100.0,
                     back_wall: s.back_wall_percent.get() / 100.0,
                 });
+            }
+        }
+        // A run without a journal (from before it had one) was never resumed.
+        if let Ok(read) = planner_records::journal::read(&folder.path(RunFile::Journal)) {
+            for e in read.entries {
+                if let planner_records::journal::Event::Resumed {
+                    session,
+                    time_s,
+                    leg,
+                    superseded: sp,
+                    ..
+                } = e.event
+                {
+                    v.resumptions.push(ResumedView {
+                        session,
+                        time_s,
+                        leg,
+                        superseded: (sp.to.scans - sp.from.scans, sp.to.gauges - sp.from.gauges),
+                    });
+                }
             }
         }
         Ok(v)
