@@ -78,10 +78,19 @@ fn outcome(dir: &Path) -> (Outcome, f64) {
     )
 }
 
+/// Scan samples kept per leg.
+fn samples_per_leg(dir: &Path) -> BTreeMap<usize, usize> {
+    let mut n = BTreeMap::new();
+    for (_, s) in current_rows::<ScanRow>(&RunFolder::at(dir), RunFile::Scans).unwrap() {
+        *n.entry(s.leg).or_default() += 1;
+    }
+    n
+}
+
 /// The records of a resumed run: every file whole (each row ends its line, each parses), the
 /// ticks' times increasing with none twice, every leg ended once, each superseded span the
 /// rows its interrupted leg wrote, and what is left of the scans each line's one pass.
-fn assert_records_whole(dir: &Path, what: &str) {
+fn assert_records_whole(dir: &Path, what: &str, reference: &BTreeMap<usize, usize>) {
     let folder = RunFolder::at(dir);
     for f in [RunFile::Track, RunFile::Scans, RunFile::Gauges] {
         let bytes = std::fs::read(folder.path(f)).unwrap();
@@ -113,8 +122,16 @@ fn assert_records_whole(dir: &Path, what: &str) {
         ended.values().all(|&n| n == 1),
         "{what}: legs ended {ended:?}"
     );
-    // Each leg's kept samples are one pass: ever further from its first, never back over
-    // the line (a second pass kept beside the first would start again near it).
+    // Each leg's kept samples are one pass: as many as the uninterrupted run's (a first pass
+    // kept beside the second would add its own), ever further from the first sample (the
+    // crawler may settle back a few millimetres at a stop; a second pass starts again).
+    for (leg, n) in samples_per_leg(dir) {
+        let want = reference.get(&leg).copied().unwrap_or(0);
+        assert!(
+            n.abs_diff(want) <= (want / 30).max(3),
+            "{what}: leg {leg} kept {n} samples, the uninterrupted run {want}"
+        );
+    }
     let scans = current_rows::<ScanRow>(&folder, RunFile::Scans).unwrap();
     let mut by_leg: BTreeMap<usize, Vec<(f64, f64)>> = BTreeMap::new();
     for (_, s) in &scans {
@@ -129,7 +146,7 @@ fn assert_records_whole(dir: &Path, what: &str) {
             .map(|p| (p.0 - at[0].0).hypot(p.1 - at[0].1))
             .collect();
         assert!(
-            d.windows(2).all(|w| w[1] > w[0] - 1.0),
+            d.windows(2).all(|w| w[1] > w[0] - 20.0),
             "{what}: leg {leg}'s kept samples are not one pass"
         );
     }
@@ -150,6 +167,7 @@ fn a_run_killed_anywhere_resumes_to_the_same_inspection() {
     let o = run_mission(&mission(), &reference);
     assert!(completed(&o), "{}", String::from_utf8_lossy(&o.stderr));
     let (want, want_cover) = outcome(&reference);
+    let per_leg = samples_per_leg(&reference);
     let total = journal_entries(&reference);
     // Instants spread over the mission, by journal entry and a few milliseconds more.
     let mut seed = 0x9E37_79B9_7F4A_7C15u64;
@@ -187,7 +205,7 @@ fn a_run_killed_anywhere_resumes_to_the_same_inspection() {
             (cover - want_cover).abs() < 0.5,
             "{what}: coverage {cover} % vs {want_cover} %"
         );
-        assert_records_whole(&dir, &what);
+        assert_records_whole(&dir, &what, &per_leg);
         let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
         assert!(
             html.contains("Interrupted and resumed"),
@@ -227,7 +245,7 @@ fn a_run_killed_anywhere_resumes_to_the_same_inspection() {
     let (got, cover) = outcome(&dir);
     assert_eq!(got, want, "interrupted twice");
     assert!((cover - want_cover).abs() < 0.5);
-    assert_records_whole(&dir, "interrupted twice");
+    assert_records_whole(&dir, "interrupted twice", &per_leg);
     assert!(dir.join("run-2.mcap").exists() && dir.join("run-3.mcap").exists());
     let _ = std::fs::remove_dir_all(&dir);
     let _ = std::fs::remove_dir_all(&reference);
