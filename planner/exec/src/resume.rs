@@ -201,3 +201,128 @@ pub fn from_journal(
         last_stop: last_stop.unwrap_or_else(|| "interrupted".into()),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use planner_records::journal::{Entry, JOURNAL_FORMAT};
+
+    fn plan() -> Plan {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../missions/receipt-2x1-steel.yaml");
+        planner_plan::plan(&planner_mission::load(&path).unwrap())
+    }
+
+    fn read(events: Vec<Event>) -> Read {
+        let mut all = vec![Event::Session {
+            format: JOURNAL_FORMAT.into(),
+            session: 1,
+            mission_sha256: String::new(),
+            plan_sha256: String::new(),
+            started_utc: String::new(),
+            recording: None,
+        }];
+        all.extend(events);
+        Read {
+            entries: all
+                .into_iter()
+                .enumerate()
+                .map(|(i, event)| Entry {
+                    seq: i as u64 + 1,
+                    event,
+                })
+                .collect(),
+            torn_bytes: 0,
+            whole_len: 0,
+        }
+    }
+
+    fn started(leg: usize) -> Event {
+        Event::LegStarted {
+            time_s: leg as f64,
+            leg,
+            kind: "scan".into(),
+            line: None,
+        }
+    }
+
+    fn gauge(gauge: usize, leg: usize) -> Event {
+        Event::Gauge {
+            time_s: 0.5,
+            gauge,
+            leg,
+            thickness_mm: Some(12.0),
+            row: 1,
+        }
+    }
+
+    #[test]
+    fn the_leg_under_way_is_driven_again_and_only_ended_legs_count() {
+        let plan = plan();
+        let rows = RowCounts {
+            track: 40,
+            scans: 12,
+            gauges: 1,
+        };
+        let r = from_journal(
+            &plan,
+            &read(vec![
+                started(1),
+                gauge(1, 1),
+                Event::LegEnded {
+                    time_s: 1.5,
+                    leg: 1,
+                    line: None,
+                    x_mm: 500.0,
+                    y_mm: 250.0,
+                    heading_deg: 0.4,
+                    rows,
+                },
+                started(2),
+                gauge(2, 2),
+            ]),
+            (0.03, 0.05),
+        )
+        .unwrap();
+        assert_eq!((r.from.next, r.interrupted, r.session), (1, Some(2), 2));
+        // Leg 2's gauge was taken on the pass to be driven again: not counted.
+        assert_eq!(r.from.gauges, [0]);
+        assert_eq!(r.kept_rows, rows);
+        assert_eq!(r.last_stop, "interrupted");
+        let leg2 = &plan.legs[1];
+        assert_eq!((r.from.pose.x, r.from.pose.y), (0.5, 0.25));
+        assert_eq!(r.from.pose.heading, leg2.travel.heading());
+        assert_eq!(r.from.queue.len(), plan.legs.len());
+    }
+
+    #[test]
+    fn another_runs_legs_or_a_completed_run_are_refused() {
+        let plan = plan();
+        let e = from_journal(&plan, &read(vec![started(3)]), (0.03, 0.05)).unwrap_err();
+        assert_eq!(
+            e,
+            ResumeError::OtherRun {
+                seq: 2,
+                found: 3,
+                expected: 1
+            }
+        );
+        let done = Event::Stop {
+            time_s: 9.0,
+            kind: "completed".into(),
+            message: "all legs driven".into(),
+            leg: None,
+            part: None,
+        };
+        assert!(matches!(
+            from_journal(&plan, &read(vec![done]), (0.03, 0.05)),
+            Err(ResumeError::Completed(_))
+        ));
+        let mut no_session = read(vec![]);
+        no_session.entries.clear();
+        assert_eq!(
+            from_journal(&plan, &no_session, (0.03, 0.05)).unwrap_err(),
+            ResumeError::NoSession
+        );
+    }
+}
