@@ -247,7 +247,8 @@ fn replay_reproduces_every_estimate_and_command_and_shows_what_another_setting_w
         "{d}"
     );
 
-    // localize --mcap reads the same frames.
+    // localize --mcap reads the same frames, each against the edge its leg followed (the
+    // recording says, leg by leg: no --edge).
     let cam = out.join("camera.yaml");
     std::fs::write(
         &cam,
@@ -260,8 +261,6 @@ fn replay_reproduces_every_estimate_and_command_and_shows_what_another_setting_w
         cam.to_str().unwrap(),
         "--thickness-mm",
         "12",
-        "--edge",
-        "right",
         "--json",
         "--mcap",
         mcap.to_str().unwrap(),
@@ -273,6 +272,12 @@ fn replay_reproduces_every_estimate_and_command_and_shows_what_another_setting_w
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
     assert!(lines.len() > 150);
+    let refused = lines.iter().filter(|l| l["refused"].is_string()).count();
+    assert!(
+        refused * 10 < lines.len(),
+        "{refused} of {} frames refused",
+        lines.len()
+    );
     assert_eq!(lines[0]["frame"], "run.mcap#1");
     assert!((lines[0]["parallel_distance_mm"].as_f64().unwrap() - 200.0).abs() < 3.0);
 }

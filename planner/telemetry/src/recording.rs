@@ -322,6 +322,7 @@ impl Recording {
                     ("leg", "integer"),
                     ("kind", "string"),
                     ("travel", "string"),
+                    ("edge_side", "string?"),
                     ("from_mm", "array"),
                     ("to_mm", "array"),
                 ][..],
@@ -564,6 +565,12 @@ impl Telemetry for Recording {
             serde_json::json!({
                 "leg": leg.number, "kind": kind, "travel": leg.travel.to_string(),
                 "from_mm": [leg.from.x * 1e3, leg.from.y * 1e3], "to_mm": [leg.to.x * 1e3, leg.to.y * 1e3],
+                // What a frame of the leg is to be localized against, read back by
+                // `planner localize --mcap`.
+                "edge_side": match leg.guidance {
+                    planner_sdk::Guidance::ParallelEdge { side, .. } => Some(side.to_string()),
+                    planner_sdk::Guidance::Odometry { .. } => None,
+                },
             }),
         );
     }

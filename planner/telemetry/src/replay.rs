@@ -9,8 +9,8 @@ use planner_exec::backends::{Backends, on_thread};
 use planner_exec::telemetry::{Telemetry, Tick};
 use planner_sdk::math::Real;
 use planner_sdk::{
-    Drive, EdgeEstimate, EncoderCounts, FrameSource, GaugeReading, Indication, Intrinsics,
-    PluginError, Probe, ScanSample, WheelSpeeds,
+    Drive, EdgeEstimate, EdgeSide, EncoderCounts, FrameSource, GaugeReading, Indication,
+    Intrinsics, PluginError, Probe, ScanSample, WheelSpeeds,
 };
 use prost::Message as _;
 use serde_json::Value;
@@ -82,6 +82,11 @@ pub struct Recorded {
     pub mission_text: String,
     /// Depth frames with their intrinsics.
     pub frames: Vec<(Intrinsics, Vec<u16>)>,
+    /// Each frame's log time, ns (as `frames`).
+    pub frame_times: Vec<u64>,
+    /// Each leg's start: log time, ns, its number and the side of its followed edge (none: a
+    /// leg on odometry, or a recording from before legs said).
+    pub legs: Vec<(u64, usize, Option<EdgeSide>)>,
     /// Encoder readings, one per tick.
     pub encoders: Vec<EncoderCounts>,
     /// Line-scan samples.
@@ -182,6 +187,7 @@ pub fn read(bytes: &[u8]) -> Result<Recorded, ReplayError> {
                     depth_scale: f(&v, "depth_scale")?,
                 };
                 r.frames.push((intr, px));
+                r.frame_times.push(m.log_time);
             }
             "/drive/encoders" => {
                 let v = json().unwrap_or_default();
@@ -209,6 +215,16 @@ pub fn read(bytes: &[u8]) -> Result<Recorded, ReplayError> {
                 r.gauges.push(GaugeReading {
                     thickness: f(&v, "thickness_m")?,
                 });
+            }
+            "/mission/leg" => {
+                let v = json().unwrap_or_default();
+                let side = match v["edge_side"].as_str() {
+                    Some("left") => Some(EdgeSide::Left),
+                    Some("right") => Some(EdgeSide::Right),
+                    _ => None,
+                };
+                r.legs
+                    .push((m.log_time, v["leg"].as_u64().unwrap_or(0) as usize, side));
             }
             "/edge/estimate" => r.estimates.push((m.log_time, json().unwrap_or_default())),
             "/cmd/wheels" => r.commands.push((m.log_time, json().unwrap_or_default())),

@@ -27,9 +27,10 @@ pub struct Args {
     /// Plate thickness, mm.
     #[arg(long, value_name = "MM")]
     thickness_mm: f64,
-    /// Which side of the crawler the followed edge is on.
-    #[arg(long, value_enum)]
-    edge: super::Side,
+    /// Which side of the crawler the followed edge is on (with --mcap: taken leg by leg from
+    /// the recording, this only for legs that do not say).
+    #[arg(long, value_enum, required_unless_present = "mcap")]
+    edge: Option<super::Side>,
     /// Edge extraction: `robust` (default) or the paper's raster.
     #[arg(long, value_enum, default_value = "robust")]
     mode: ModeArg,
@@ -141,7 +142,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
         ModeArg::Paper => Mode::Paper,
     };
     let mut loc = DepthEdge::new(cfg);
-    let side = EdgeSide::from(a.edge);
+    let given = a.edge.map(EdgeSide::from);
+    // Frames and bags say nothing of the edge: --edge is required for them.
+    let side = || given.ok_or_else(|| "give --edge".to_string());
     // The recording is opened first, so that a bad one fails before any output.
     let mut bag_source = match &a.bag {
         None => None,
@@ -161,27 +164,36 @@ pub fn run(a: Args) -> Result<ExitCode> {
         ))?;
     }
     // One frame through the localizer: its JSON line and its table row.
-    let mut one = |name: &str, frame: Result<(&[u16], &Intrinsics), String>| -> Result<()> {
-        let result = frame.and_then(|(data, k)| {
-            let frame = DepthFrame {
-                data,
-                intrinsics: k,
-                time_s: 0.0,
-            };
-            let ctx = LocalizationContext {
-                mount: &camera.mount,
-                plate_thickness: a.thickness_mm / 1000.0,
-                edge_side: side,
-                raster_start: None,
-                previous: if a.independent {
-                    None
-                } else {
-                    previous.as_ref()
-                },
-            };
-            loc.localize(&frame, &ctx)
-                .map_err(|e| format!("{name}: localizer fault: {e}"))
-        });
+    let mut one = |name: &str,
+                   side: Result<EdgeSide, String>,
+                   fresh: bool,
+                   frame: Result<(&[u16], &Intrinsics), String>|
+     -> Result<()> {
+        if fresh {
+            previous = None;
+        }
+        let result =
+            side.and_then(|side| frame.map(|f| (side, f)))
+                .and_then(|(side, (data, k))| {
+                    let frame = DepthFrame {
+                        data,
+                        intrinsics: k,
+                        time_s: 0.0,
+                    };
+                    let ctx = LocalizationContext {
+                        mount: &camera.mount,
+                        plate_thickness: a.thickness_mm / 1000.0,
+                        edge_side: side,
+                        raster_start: None,
+                        previous: if a.independent {
+                            None
+                        } else {
+                            previous.as_ref()
+                        },
+                    };
+                    loc.localize(&frame, &ctx)
+                        .map_err(|e| format!("{name}: localizer fault: {e}"))
+                });
         match &result {
             Ok(Localization::Estimate(_)) => tally.0 += 1,
             _ => tally.1 += 1,
@@ -233,8 +245,25 @@ pub fn run(a: Args) -> Result<ExitCode> {
             );
         }
         let file = name_of(path);
-        for (n, (k, data)) in rec.frames.iter().enumerate() {
-            one(&format!("{file}#{}", n + 1), Ok((data, k)))?;
+        let mut leg_now = None;
+        for (n, ((k, data), t)) in rec.frames.iter().zip(&rec.frame_times).enumerate() {
+            // The leg under way when the frame was taken, and the edge it followed.
+            let leg = rec.legs.iter().rev().find(|l| l.0 <= *t);
+            // Another leg, another edge: what the last one tracked says nothing of it.
+            let fresh = leg.map(|l| l.1) != leg_now;
+            leg_now = leg.map(|l| l.1);
+            let side = match (leg, given) {
+                (Some((_, _, Some(side))), _) => Ok(*side),
+                (_, Some(side)) => Ok(side),
+                (Some((_, number, None)), None) => Err(format!(
+                    "leg {number} follows no edge (driven on odometry); give --edge to localize it anyway"
+                )),
+                (None, None) => Err(
+                    "the recording does not say which edge this frame's leg followed; give --edge"
+                        .to_string(),
+                ),
+            };
+            one(&format!("{file}#{}", n + 1), side, fresh, Ok((data, k)))?;
         }
         return Ok(ExitCode::SUCCESS);
     }
@@ -247,7 +276,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 .map_err(|e| anyhow::anyhow!("--bag {}: {e}", bag.display()))?;
             let Some((k, data)) = frame else { break };
             n += 1;
-            one(&format!("{file}#{n}"), Ok((data, &k)))?;
+            one(&format!("{file}#{n}"), side(), false, Ok((data, &k)))?;
         }
         if n == 0 {
             bail!(
@@ -266,9 +295,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
         match depth_png::read_into(path, Some((k.width, k.height)), &mut bytes, &mut data) {
             Err(e) => {
                 unreadable += 1;
-                one(&name, Err(e.to_string()))?
+                one(&name, side(), false, Err(e.to_string()))?
             }
-            Ok(_) => one(&name, Ok((&data, &k)))?,
+            Ok(_) => one(&name, side(), false, Ok((&data, &k)))?,
         }
     }
     eprintln!(
