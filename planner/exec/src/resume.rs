@@ -143,11 +143,22 @@ pub fn from_journal(
             // The journal numbers gauges from 1.
             Event::Gauge { gauge, .. } => pending.push(gauge.saturating_sub(1)),
             Event::FollowUp {
-                around, from_mm, ..
+                around,
+                from_mm,
+                after_leg,
+                ..
             } => {
                 // As the run did on the leg just ended: the follow-ups from where it ended, the
                 // rest of the mission re-planned from where they end.
-                let travel = queue[k - 1].travel;
+                let ended = k.checked_sub(1).and_then(|i| queue.get(i));
+                let Some(ended) = ended.filter(|l| l.number == *after_leg) else {
+                    return Err(ResumeError::OtherRun {
+                        seq: entry.seq,
+                        found: *after_leg,
+                        expected: ended.map_or(0, |l| l.number),
+                    });
+                };
+                let travel = ended.travel;
                 let at: Vec<Flagged> = around
                     .iter()
                     .map(|a| Flagged {
