@@ -145,8 +145,10 @@ fn identical_simulated_runs_record_identical_files_with_every_channel() {
         .unwrap();
     assert!(img.data.len() > 848 * 480 * 2, "{} bytes", img.data.len());
     assert!(img.data.windows(5).any(|w| w == b"16UC1"));
-    // Time is the run's clock: the first tick is at one control period.
-    assert_eq!(img.log_time, 100_000_000);
+    // Time is the run's clock from its start: a simulated run's is the mission's
+    // `simulation.start_utc` (default 2026-01-01T00:00:00Z, 1767225600 s), the first tick one
+    // control period after it.
+    assert_eq!(img.log_time, 1_767_225_600_000_000_000 + 100_000_000);
     // The edge points are where the edge is: 200 mm to the crawler's right at the start.
     use prost::Message as _;
     let cloud = mcap::MessageStream::new(&fa)

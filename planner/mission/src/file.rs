@@ -243,6 +243,11 @@ pub struct SimulationFile {
     pub blank_frames_after_s: Option<f64>,
     /// Fault injection: the drive stops answering from this time on, s.
     pub drive_silent_after_s: Option<f64>,
+    /// When the simulated run starts, UTC, `YYYY-MM-DDTHH:MM:SSZ` (default
+    /// 2026-01-01T00:00:00Z): its recording's clock, fixed so that identical runs record
+    /// identical files.
+    #[serde(default, deserialize_with = "super::text::optional")]
+    pub start_utc: Option<String>,
 }
 
 /// A flaw in the simulated plate.

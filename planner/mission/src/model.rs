@@ -91,6 +91,8 @@ pub struct Simulation {
     pub blank_frames_after: Option<Real>,
     /// Drive silent from this time, s.
     pub drive_silent_after: Option<Real>,
+    /// Unix time of the simulated run's start, ns (`simulation.start_utc`).
+    pub start_unix_ns: u64,
 }
 
 /// A simulated flaw, m.

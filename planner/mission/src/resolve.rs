@@ -753,7 +753,79 @@ fn simulation(f: file::SimulationFile, plate: &Plate, c: &mut Checker<'_>) -> Si
         defects,
         blank_frames_after: after(c, "simulation.blank_frames_after_s", f.blank_frames_after_s),
         drive_silent_after: after(c, "simulation.drive_silent_after_s", f.drive_silent_after_s),
+        start_unix_ns: start_unix_ns(f.start_utc.as_deref(), c),
     }
+}
+
+/// `simulation.start_utc` as Unix time, ns.
+fn start_unix_ns(text: Option<&str>, c: &mut Checker<'_>) -> u64 {
+    let text = text.unwrap_or(DEFAULT_SIM_START);
+    match unix_ns_of(text) {
+        Some(ns) => ns,
+        None => {
+            c.fail(
+                "simulation.start_utc",
+                Some(text.into()),
+                "is not a UTC time YYYY-MM-DDTHH:MM:SSZ from 1970 on",
+            );
+            0
+        }
+    }
+}
+
+/// When a simulated run starts unless its mission says.
+pub const DEFAULT_SIM_START: &str = "2026-01-01T00:00:00Z";
+
+/// `YYYY-MM-DDTHH:MM:SSZ` as ns since the Unix epoch (days from the civil date by
+/// H. Hinnant's algorithm).
+pub fn unix_ns_of(text: &str) -> Option<u64> {
+    let b = text.as_bytes();
+    if b.len() != 20
+        || b[4] != b'-'
+        || b[7] != b'-'
+        || b[10] != b'T'
+        || b[13] != b':'
+        || b[16] != b':'
+        || b[19] != b'Z'
+    {
+        return None;
+    }
+    let num = |r: std::ops::Range<usize>| text.get(r)?.parse::<i64>().ok();
+    let (y, m, d) = (num(0..4)?, num(5..7)?, num(8..10)?);
+    let (hh, mm, ss) = (num(11..13)?, num(14..16)?, num(17..19)?);
+    let leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
+    let days_in = [
+        31,
+        if leap { 29 } else { 28 },
+        31,
+        30,
+        31,
+        30,
+        31,
+        31,
+        30,
+        31,
+        30,
+        31,
+    ];
+    if !(1..=12).contains(&m)
+        || d < 1
+        || d > days_in[(m - 1) as usize]
+        || hh > 23
+        || mm > 59
+        || ss > 59
+    {
+        return None;
+    }
+    let y2 = if m <= 2 { y - 1 } else { y };
+    let era = y2.div_euclid(400);
+    let yoe = y2 - era * 400;
+    let mp = (m + 9) % 12;
+    let doy = (153 * mp + 2) / 5 + d - 1;
+    let doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+    let days = era * 146_097 + doe - 719_468;
+    let secs = days * 86_400 + hh * 3600 + mm * 60 + ss;
+    (secs >= 0).then(|| secs as u64 * 1_000_000_000)
 }
 
 fn safety(f: file::SafetyFile, c: &mut Checker<'_>) -> Safety {
@@ -1300,4 +1372,32 @@ pub fn place_start(m: &mut Mission) {
         _ => (s.offset, along),
     };
     s.pose = Pose2::new(x, y, s.pose.heading);
+}
+
+#[cfg(test)]
+mod start_tests {
+    use super::unix_ns_of;
+
+    #[test]
+    fn utc_times_become_unix_nanoseconds_and_nonsense_does_not() {
+        assert_eq!(unix_ns_of("1970-01-01T00:00:00Z"), Some(0));
+        // `date -u -d 2026-01-01T00:00:00Z +%s` = 1767225600.
+        assert_eq!(
+            unix_ns_of("2026-01-01T00:00:00Z"),
+            Some(1_767_225_600_000_000_000)
+        );
+        assert_eq!(
+            unix_ns_of("2024-02-29T12:30:15Z"),
+            Some(1_709_209_815_000_000_000)
+        );
+        for bad in [
+            "2023-02-29T00:00:00Z",
+            "2026-13-01T00:00:00Z",
+            "2026-01-01 00:00:00",
+            "1969-12-31T23:59:59Z",
+            "soon",
+        ] {
+            assert_eq!(unix_ns_of(bad), None, "{bad}");
+        }
+    }
 }

@@ -29,8 +29,7 @@ use std::sync::Arc;
 /// Chunk size: small enough that a power cut loses little, large enough to compress well.
 const CHUNK_BYTES: u64 = 1 << 20;
 
-fn stamp(t: Real) -> Timestamp {
-    let ns = (t.max(0.0) * 1e9).round() as u64;
+fn stamp_ns(ns: u64) -> Timestamp {
     Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
 }
 
@@ -68,14 +67,14 @@ fn optical(m: &CameraMount) -> Quaternion {
 }
 
 fn transform(
-    t: Real,
+    at: Timestamp,
     parent: &str,
     child: &str,
     p: (Real, Real, Real),
     q: Quaternion,
 ) -> FrameTransform {
     FrameTransform {
-        timestamp: Some(stamp(t)),
+        timestamp: Some(at),
         parent_frame_id: parent.into(),
         child_frame_id: child.into(),
         translation: Some(FVector3 {
@@ -185,16 +184,30 @@ pub struct Recording {
     json: BTreeMap<&'static str, Arc<RawChannel>>,
     image_every: u32,
     frames: u64,
+    /// Unix time of run time 0, ns: what every log time and stamp counts from.
+    epoch_ns: u64,
 }
 
 impl Recording {
+    /// Log time of run time `t`, ns since the Unix epoch.
+    fn ns(&self, t: Real) -> u64 {
+        self.epoch_ns + nanos(t)
+    }
+
+    fn stamp(&self, t: Real) -> Timestamp {
+        stamp_ns(self.ns(t))
+    }
+
     /// Creates `path` and writes what is known before the run: metadata (mission text, plan,
     /// software and plugin versions), the static transforms and the plan drawn in 3D.
+    /// `epoch_ns` is the Unix time of run time 0, ns: the wall clock's on hardware, the
+    /// mission's `simulation.start_utc` for a simulated run (identical runs stay identical).
     pub fn create(
         path: &Path,
         plan: &Plan,
         mission_text: &str,
         plugins: &[(&str, &str)],
+        epoch_ns: u64,
     ) -> std::io::Result<Recording> {
         let io = |e: foxglove::FoxgloveError| std::io::Error::other(e.to_string());
         let file = File::create(path)?;
@@ -216,6 +229,7 @@ impl Recording {
         );
         meta.insert("mission".to_string(), m.name.clone());
         meta.insert("mission_file".to_string(), mission_text.to_string());
+        meta.insert("start_unix_ns".to_string(), epoch_ns.to_string());
         meta.insert(
             "plan".to_string(),
             planner_plan::json::to_json(plan).to_string(),
@@ -335,16 +349,16 @@ impl Recording {
         let p = mount.position;
         let camera = FrameTransforms {
             transforms: vec![transform(
-                0.0,
+                stamp_ns(epoch_ns),
                 "base_link",
                 "camera_depth_optical_frame",
                 (p.x, p.y, p.z),
                 optical(mount),
             )],
         };
-        tf_static.log_with_time(&camera, 0u64);
-        let drawn = plan_scene(plan);
-        scene.log_with_time(&drawn, 0u64);
+        tf_static.log_with_time(&camera, epoch_ns);
+        let drawn = plan_scene(plan, stamp_ns(epoch_ns));
+        scene.log_with_time(&drawn, epoch_ns);
         Ok(Recording {
             ctx,
             server: None,
@@ -359,6 +373,7 @@ impl Recording {
             json,
             image_every: m.recording.depth_image_every,
             frames: 0,
+            epoch_ns,
         })
     }
 
@@ -381,7 +396,7 @@ impl Recording {
             c.log_with_meta(
                 v.to_string().as_bytes(),
                 foxglove::PartialMetadata {
-                    log_time: Some(nanos(t)),
+                    log_time: Some(self.ns(t)),
                 },
             );
         }
@@ -400,13 +415,14 @@ impl Telemetry for Recording {
             && let Some((tf_static, camera, scene, drawn)) = &self.statics
         {
             self.last_statics = k.t;
-            tf_static.log_with_time(camera, nanos(k.t));
-            scene.log_with_time(drawn, nanos(k.t));
+            tf_static.log_with_time(camera, self.ns(k.t));
+            scene.log_with_time(drawn, self.ns(k.t));
         }
+        let at = self.stamp(k.t);
         let mut transforms = vec![
-            transform(k.t, "plate", "odom", (0.0, 0.0, 0.0), yaw(0.0)),
+            transform(at, "plate", "odom", (0.0, 0.0, 0.0), yaw(0.0)),
             transform(
-                k.t,
+                at,
                 "odom",
                 "base_link",
                 (k.pose.x, k.pose.y, 0.0),
@@ -415,7 +431,7 @@ impl Telemetry for Recording {
         ];
         if let Some(tp) = k.truth.map(|t| t.pose) {
             transforms.push(transform(
-                k.t,
+                at,
                 "plate",
                 "base_link_truth",
                 (tp.x, tp.y, 0.0),
@@ -423,7 +439,7 @@ impl Telemetry for Recording {
             ));
         }
         self.tf
-            .log_with_time(&FrameTransforms { transforms }, nanos(k.t));
+            .log_with_time(&FrameTransforms { transforms }, self.ns(k.t));
         self.json(
             "/fusion/state",
             k.t,
@@ -455,7 +471,7 @@ impl Telemetry for Recording {
         let frame_id = "camera_depth_optical_frame".to_string();
         self.image.log_with_time(
             &RawImage {
-                timestamp: Some(stamp(t)),
+                timestamp: Some(self.stamp(t)),
                 frame_id: frame_id.clone(),
                 width: k.width,
                 height: k.height,
@@ -463,11 +479,11 @@ impl Telemetry for Recording {
                 step: 2 * k.width,
                 data: pixels.into(),
             },
-            nanos(t),
+            self.ns(t),
         );
         self.info.log_with_time(
             &CameraCalibration {
-                timestamp: Some(stamp(t)),
+                timestamp: Some(self.stamp(t)),
                 frame_id,
                 width: k.width,
                 height: k.height,
@@ -479,7 +495,7 @@ impl Telemetry for Recording {
                     k.fx, 0.0, k.ppx, 0.0, 0.0, k.fy, k.ppy, 0.0, 0.0, 0.0, 1.0, 0.0,
                 ],
             },
-            nanos(t),
+            self.ns(t),
         );
         self.json(
             "/camera/depth/units",
@@ -498,14 +514,14 @@ impl Telemetry for Recording {
         };
         self.points.log_with_time(
             &PointCloud {
-                timestamp: Some(stamp(t)),
+                timestamp: Some(self.stamp(t)),
                 frame_id: "base_link".into(),
                 pose: identity_at(0.0, 0.0, 0.0),
                 point_stride: 12,
                 fields: vec![field("x", 0), field("y", 4), field("z", 8)],
                 data: data.into(),
             },
-            nanos(t),
+            self.ns(t),
         );
     }
 
@@ -583,14 +599,14 @@ impl Telemetry for Recording {
     fn log(&mut self, t: Real, level: Level, text: &str) {
         self.log.log_with_time(
             &Log {
-                timestamp: Some(stamp(t)),
+                timestamp: Some(self.stamp(t)),
                 level: level as i32,
                 message: text.into(),
                 name: "planner".into(),
                 file: String::new(),
                 line: 0,
             },
-            nanos(t),
+            self.ns(t),
         );
     }
 
@@ -630,7 +646,7 @@ fn identity_at(x: Real, y: Real, z: Real) -> Option<FPose> {
 }
 
 /// The plan in 3D, in the plate frame: the plate, its scan lines, the gauges and the legs.
-fn plan_scene(plan: &Plan) -> SceneUpdate {
+fn plan_scene(plan: &Plan, at: Timestamp) -> SceneUpdate {
     let m: &Mission = &plan.mission;
     let (l, w, th) = (m.plate.length, m.plate.width, m.plate.thickness);
     let plate = CubePrimitive {
@@ -696,7 +712,7 @@ fn plan_scene(plan: &Plan) -> SceneUpdate {
     SceneUpdate {
         deletions: Vec::new(),
         entities: vec![SceneEntity {
-            timestamp: Some(stamp(0.0)),
+            timestamp: Some(at),
             frame_id: "plate".into(),
             id: "plan".into(),
             lifetime: None,

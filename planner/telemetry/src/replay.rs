@@ -109,6 +109,7 @@ fn f(v: &Value, k: &str) -> Result<Real, ReplayError> {
 /// Reads a recording.
 pub fn read(bytes: &[u8]) -> Result<Recorded, ReplayError> {
     let mut r = Recorded::default();
+    let mut start: u64 = 0;
     // Metadata: the mission file.
     let stream = mcap::read::LinearReader::new_with_options(
         bytes,
@@ -121,6 +122,12 @@ pub fn read(bytes: &[u8]) -> Result<Recorded, ReplayError> {
                 if let Some(t) = m.metadata.get("mission_file") {
                     r.mission_text = t.clone();
                 }
+                // Log times count from the run's start (0 in recordings from before they said).
+                start = m
+                    .metadata
+                    .get("start_unix_ns")
+                    .and_then(|v| v.parse().ok())
+                    .unwrap_or(0);
             }
             Ok(_) => {}
             Err(_) => {
@@ -147,6 +154,8 @@ pub fn read(bytes: &[u8]) -> Result<Recorded, ReplayError> {
             break;
         };
         let json = || serde_json::from_slice::<Value>(&m.data).ok();
+        // Run time, ns, as the run's own observers count it.
+        let at = m.log_time.saturating_sub(start);
         match m.channel.topic.as_str() {
             "/camera/depth/image_rect_raw" => {
                 pending = RawImage::decode(&m.data[..])
@@ -187,7 +196,7 @@ pub fn read(bytes: &[u8]) -> Result<Recorded, ReplayError> {
                     depth_scale: f(&v, "depth_scale")?,
                 };
                 r.frames.push((intr, px));
-                r.frame_times.push(m.log_time);
+                r.frame_times.push(at);
             }
             "/drive/encoders" => {
                 let v = json().unwrap_or_default();
@@ -224,10 +233,10 @@ pub fn read(bytes: &[u8]) -> Result<Recorded, ReplayError> {
                     _ => None,
                 };
                 r.legs
-                    .push((m.log_time, v["leg"].as_u64().unwrap_or(0) as usize, side));
+                    .push((at, v["leg"].as_u64().unwrap_or(0) as usize, side));
             }
-            "/edge/estimate" => r.estimates.push((m.log_time, json().unwrap_or_default())),
-            "/cmd/wheels" => r.commands.push((m.log_time, json().unwrap_or_default())),
+            "/edge/estimate" => r.estimates.push((at, json().unwrap_or_default())),
+            "/cmd/wheels" => r.commands.push((at, json().unwrap_or_default())),
             _ => {}
         }
     }

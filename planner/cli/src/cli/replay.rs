@@ -92,6 +92,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 ("localization", m.localization.plugin.plugin.as_str()),
                 ("source", "replay"),
             ],
+            m.simulation.start_unix_ns,
         )
         .with_context(|| format!("cannot create {}", mcap_path.display()))?,
     ));

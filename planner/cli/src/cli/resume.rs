@@ -277,14 +277,6 @@ pub fn run(a: Args) -> Result<ExitCode> {
         ("probe", m.probe.plugin.plugin.as_str()),
     ];
     let recording_path = folder.dir().join(&recording_name);
-    let recording = planner_telemetry::recording::Recording::create(
-        &recording_path,
-        &plan,
-        &mission_text,
-        &plugins,
-    )
-    .with_context(|| format!("cannot create {}", recording_path.display()))?;
-    rec.observe(Box::new(recording));
     // The records' times go on from the last one written.
     let last_track = read_rows::<TrackRow>(&folder.path(RunFile::Track))
         .ok()
@@ -292,6 +284,24 @@ pub fn run(a: Args) -> Result<ExitCode> {
         .unwrap_or(0.0);
     let dt = 1.0 / m.control.rate_hz;
     let t0 = r.last_time_s.max(last_track) + dt;
+    let on_wall = a.real_time || planner_exec::backends::needs_real_time(&m);
+    let wall = WallClock::default();
+    // The session's recording counts from the run's time 0: on the wall, this session's start
+    // less the mission time already gone; simulated, the mission's fixed start.
+    let epoch_ns = if on_wall {
+        (wall.unix_ns_at_start() - (t0 * 1e9) as i64).max(0) as u64
+    } else {
+        m.simulation.start_unix_ns
+    };
+    let recording = planner_telemetry::recording::Recording::create(
+        &recording_path,
+        &plan,
+        &mission_text,
+        &plugins,
+        epoch_ns,
+    )
+    .with_context(|| format!("cannot create {}", recording_path.display()))?;
+    rec.observe(Box::new(recording));
     let now_rows = rec.rows();
     rec.journal(Event::Resumed {
         time_s: (t0 * 1e3).round() / 1e3,
@@ -335,8 +345,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
         );
         std::process::exit(i32::from(EXIT_STOPPED));
     }));
-    let (mut sim, mut wall) = (SimClock::default(), WallClock::default());
-    let inner: &mut dyn Clock = if a.real_time || b.real_time {
+    let (mut sim, mut wall) = (SimClock::default(), wall);
+    let inner: &mut dyn Clock = if on_wall || b.real_time {
         &mut wall
     } else {
         &mut sim

@@ -180,11 +180,20 @@ pub fn run(a: Args) -> Result<ExitCode> {
         ("drive", m.drive.plugin.as_str()),
         ("probe", m.probe.plugin.plugin.as_str()),
     ];
+    // Hardware keeps the wall clock's pace; watched live, a simulated run goes at that pace too.
+    let on_wall = a.live.is_some() || a.ros2 || a.real_time || b.real_time;
+    // The recording's clock: the wall's at run time 0, or the simulated run's fixed start.
+    let epoch_ns = if on_wall {
+        wall_clock.unix_ns_at_start().max(0) as u64
+    } else {
+        m.simulation.start_unix_ns
+    };
     let mut recording = planner_telemetry::recording::Recording::create(
         &folder.path(RunFile::Recording),
         &plan,
         &mission_text,
         &plugins,
+        epoch_ns,
     )
     .with_context(|| {
         format!(
@@ -246,14 +255,12 @@ pub fn run(a: Args) -> Result<ExitCode> {
             ));
         }
     };
-    // Hardware keeps the wall clock's pace; watched live, a simulated run goes at that pace too.
     let mut sim_clock = SimClock::default();
-    let clock: &mut dyn planner_exec::clock::Clock =
-        if a.live.is_some() || a.ros2 || a.real_time || b.real_time {
-            &mut wall_clock
-        } else {
-            &mut sim_clock
-        };
+    let clock: &mut dyn planner_exec::clock::Clock = if on_wall {
+        &mut wall_clock
+    } else {
+        &mut sim_clock
+    };
     // The last resort: a loop that stays silent after the supervisor stopped the drive is
     // given up on, with what was recorded row by row left in the folder.
     let stalled_dir = dir.clone();
