@@ -228,6 +228,35 @@ pub fn write_documents(
     Ok(unwritten)
 }
 
+/// How a session's command ends: its lines (and the report's path) out, what could not be
+/// written said, and the exit code: the verdict's when the mission completed with every
+/// document written, else 4 (`what` names the run in the stop line).
+pub fn session_end(
+    mut lines: Vec<String>,
+    folder: &planner_records::RunFolder,
+    unwritten: &[String],
+    stop: &planner_exec::Stop,
+    e: &planner_results::Evaluation,
+    what: &str,
+) -> anyhow::Result<ExitCode> {
+    lines.push(format!(
+        "  report: {}",
+        folder.path(planner_records::RunFile::Report).display()
+    ));
+    out(&lines.join("\n"))?;
+    for u in unwritten {
+        eprintln!("error: {u}");
+    }
+    let completed = stop.kind == planner_exec::StopKind::Completed;
+    if completed && unwritten.is_empty() {
+        return Ok(verdict_exit(e));
+    }
+    if !completed {
+        eprintln!("{what}: stopped ({}): {}", stop.kind, stop.message);
+    }
+    Ok(ExitCode::from(run::EXIT_STOPPED))
+}
+
 pub fn write_file(path: &std::path::Path, text: &str) -> anyhow::Result<()> {
     use anyhow::Context;
     planner_records::document::write_whole(path, text.as_bytes())

@@ -401,21 +401,5 @@ pub fn run(a: Args) -> Result<ExitCode> {
         r.session,
         e.coverage.plate * 100.0
     ));
-    lines.push(format!(
-        "  report: {}",
-        folder.path(RunFile::Report).display()
-    ));
-    super::out(&lines.join("\n"))?;
-    for u in &unwritten {
-        eprintln!("error: {u}");
-    }
-    if result.stop.kind == planner_exec::StopKind::Completed && unwritten.is_empty() {
-        Ok(super::verdict_exit(&e))
-    } else {
-        eprintln!(
-            "{dir}: stopped ({}): {}",
-            result.stop.kind, result.stop.message
-        );
-        Ok(ExitCode::from(EXIT_STOPPED))
-    }
+    super::session_end(lines, &folder, &unwritten, &result.stop, &e, &dir)
 }

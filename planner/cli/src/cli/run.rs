@@ -363,27 +363,14 @@ pub fn run(a: Args) -> Result<ExitCode> {
             t.cross_track_error_mm.mean, t.cross_track_error_mm.sd, t.cross_track_error_mm.mean_abs, t.edge_estimate_error_mm.rmse, t.skew_error_deg.rmse
         ));
     }
-    lines.push(format!(
-        "  report: {}",
-        folder.path(RunFile::Report).display()
-    ));
-    super::out(&lines.join("\n"))?;
-    for u in &unwritten {
-        eprintln!("error: {u}");
-    }
-    if result.stop.kind == planner_exec::StopKind::Completed && unwritten.is_empty() {
-        Ok(super::verdict_exit(&evaluation))
-    } else {
-        if result.stop.kind != planner_exec::StopKind::Completed {
-            eprintln!(
-                "{}: stopped ({}): {}",
-                a.mission.display(),
-                result.stop.kind,
-                result.stop.message
-            );
-        }
-        Ok(ExitCode::from(EXIT_STOPPED))
-    }
+    super::session_end(
+        lines,
+        &folder,
+        &unwritten,
+        &result.stop,
+        &evaluation,
+        &a.mission.display().to_string(),
+    )
 }
 
 /// Wall-clock seconds left: the mission time left at the pace the run has kept so far (a
