@@ -1512,6 +1512,18 @@ fn kind_name(k: LegKind) -> &'static str {
     }
 }
 
+/// What the log, the journal and the recording call a follow-up leg.
+pub const FOLLOW_UP_KIND: &str = "scan, follow-up";
+
+/// A leg's kind as the log, the journal and the recording name it.
+pub fn leg_label(leg: &PlannedLeg) -> &'static str {
+    if leg.follow_up {
+        FOLLOW_UP_KIND
+    } else {
+        kind_name(leg.kind)
+    }
+}
+
 /// Runs `plan` on `b`, recording into `rec`.
 pub fn run(
     plan: &Plan,
@@ -1613,22 +1625,15 @@ pub fn run(
         };
         if let Some(from) = &resume {
             r.time_left = queue[k..].iter().map(|l| l.duration).sum();
-            if let Some(leg) = queue.get(k) {
+            if let Some(leg) = queue.get_mut(k) {
+                // Placed facing the leg's way: its pivot was made by hand.
+                leg.turn_before_deg = 0.0;
                 r.placed_where_journaled(leg, from.agree)?;
             }
         }
-        let resumed_at = resume.as_ref().map(|r| r.next);
         while k < queue.len() {
-            let mut leg = queue[k].clone();
-            if resumed_at == Some(k) {
-                // Placed facing the leg's way: its pivot was made by hand.
-                leg.turn_before_deg = 0.0;
-            }
-            let kind = if leg.follow_up {
-                "scan, follow-up"
-            } else {
-                kind_name(leg.kind)
-            };
+            let leg = queue[k].clone();
+            let kind = leg_label(&leg);
             let _ = r.rec.log(
                 r.t,
                 Level::Info,

@@ -74,6 +74,36 @@ fn io(e: RecordError) -> std::io::Error {
     }
 }
 
+/// A record file that cannot be made or gone on with, as the folder's error naming it.
+fn unopened(e: RecordError) -> FolderError {
+    match e {
+        RecordError::Io { path, source } => FolderError::Io { path, source },
+        RecordError::Row {
+            path,
+            line,
+            message,
+        } => FolderError::Io {
+            path,
+            source: std::io::Error::other(format!("line {line}: {message}")),
+        },
+    }
+}
+
+/// The journal, likewise.
+fn unopened_journal(e: journal::JournalError) -> FolderError {
+    match e {
+        journal::JournalError::Io { path, source } => FolderError::Io { path, source },
+        journal::JournalError::Damaged {
+            path,
+            line,
+            message,
+        } => FolderError::Io {
+            path,
+            source: std::io::Error::other(format!("line {line}: {message}")),
+        },
+    }
+}
+
 impl Recorder {
     /// Makes a new run folder at `dir` (an existing one is refused) and its record files.
     pub fn create(dir: &Path) -> Result<Recorder, FolderError> {
@@ -83,32 +113,19 @@ impl Recorder {
     /// The record files of the run folder `lock` holds, made new.
     pub fn new(lock: RunLock) -> Result<Recorder, FolderError> {
         let folder = lock.folder().clone();
-        let csv = |e: RecordError| match e {
-            RecordError::Io { path, source } => FolderError::Io { path, source },
-            other => FolderError::Io {
-                path: folder.dir().to_path_buf(),
-                source: std::io::Error::other(other.to_string()),
-            },
-        };
         let log_path = folder.path(RunFile::Log);
         let log = File::create(&log_path).map_err(|source| FolderError::Io {
             path: log_path,
             source,
         })?;
         let journal_path = folder.path(RunFile::Journal);
-        let journal = Journal::create(&journal_path).map_err(|e| match e {
-            journal::JournalError::Io { path, source } => FolderError::Io { path, source },
-            other => FolderError::Io {
-                path: journal_path.clone(),
-                source: other.into(),
-            },
-        })?;
+        let journal = Journal::create(&journal_path).map_err(unopened_journal)?;
         Ok(Recorder {
             journal,
             observers: Vec::new(),
-            track: CsvWriter::create(&folder.path(RunFile::Track)).map_err(csv)?,
-            gauges: CsvWriter::create(&folder.path(RunFile::Gauges)).map_err(csv)?,
-            scans: CsvWriter::create(&folder.path(RunFile::Scans)).map_err(csv)?,
+            track: CsvWriter::create(&folder.path(RunFile::Track)).map_err(unopened)?,
+            gauges: CsvWriter::create(&folder.path(RunFile::Gauges)).map_err(unopened)?,
+            scans: CsvWriter::create(&folder.path(RunFile::Scans)).map_err(unopened)?,
             log: BufWriter::new(log),
             folder,
             kept_scans: Vec::new(),
@@ -123,17 +140,6 @@ impl Recorder {
     /// the recorder and the bytes cut.
     pub fn resume(lock: RunLock, read: &journal::Read) -> Result<(Recorder, u64), FolderError> {
         let folder = lock.folder().clone();
-        let csv = |e: RecordError| match e {
-            RecordError::Io { path, source } => FolderError::Io { path, source },
-            RecordError::Row {
-                path,
-                line,
-                message,
-            } => FolderError::Io {
-                path: path.clone(),
-                source: std::io::Error::other(format!("{}:{line}: {message}", path.display())),
-            },
-        };
         let log_path = folder.path(RunFile::Log);
         let log = std::fs::OpenOptions::new()
             .append(true)
@@ -143,16 +149,10 @@ impl Recorder {
                 source,
             })?;
         let journal_path = folder.path(RunFile::Journal);
-        let journal = Journal::resume(&journal_path, read).map_err(|e| match e {
-            journal::JournalError::Io { path, source } => FolderError::Io { path, source },
-            other => FolderError::Io {
-                path: journal_path.clone(),
-                source: other.into(),
-            },
-        })?;
-        let (track, a) = CsvWriter::append(&folder.path(RunFile::Track)).map_err(csv)?;
-        let (gauges, b) = CsvWriter::append(&folder.path(RunFile::Gauges)).map_err(csv)?;
-        let (scans, c) = CsvWriter::append(&folder.path(RunFile::Scans)).map_err(csv)?;
+        let journal = Journal::resume(&journal_path, read).map_err(unopened_journal)?;
+        let (track, a) = CsvWriter::append(&folder.path(RunFile::Track)).map_err(unopened)?;
+        let (gauges, b) = CsvWriter::append(&folder.path(RunFile::Gauges)).map_err(unopened)?;
+        let (scans, c) = CsvWriter::append(&folder.path(RunFile::Scans)).map_err(unopened)?;
         Ok((
             Recorder {
                 journal,

@@ -121,11 +121,8 @@ impl<T: Serialize + DeserializeOwned> CsvWriter<T> {
     /// off first (it was never a row; appending after it would glue the next row to it).
     /// Returns the writer and the bytes cut.
     pub fn append(path: &Path) -> Result<(Self, u64), RecordError> {
-        let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        let whole = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        let bytes = read_file(path)?;
+        let whole = whole_len(&bytes);
         let header = columns::<T>().join(",");
         let first = bytes.split(|&b| b == b'\n').next().unwrap_or_default();
         if whole == 0 || first != header.as_bytes() {
@@ -135,26 +132,18 @@ impl<T: Serialize + DeserializeOwned> CsvWriter<T> {
                 message: format!("not this record file's header (expected {header:?})"),
             });
         }
-        let rows = bytes[..whole].iter().filter(|&&b| b == b'\n').count() as u64 - 1;
-        let file = std::fs::OpenOptions::new()
-            .write(true)
-            .open(path)
-            .and_then(|f| {
-                f.set_len(whole as u64)?;
-                f.sync_all()?;
-                Ok(f)
-            })
-            .map_err(|source| RecordError::Io {
-                path: path.to_path_buf(),
-                source,
-            })?;
-        let mut file = file;
-        use std::io::Seek;
-        file.seek(std::io::SeekFrom::End(0))
-            .map_err(|source| RecordError::Io {
-                path: path.to_path_buf(),
-                source,
-            })?;
+        let open = || -> std::io::Result<File> {
+            use std::io::Seek;
+            let mut f = std::fs::OpenOptions::new().write(true).open(path)?;
+            f.set_len(whole as u64)?;
+            f.sync_all()?;
+            f.seek(std::io::SeekFrom::End(0))?;
+            Ok(f)
+        };
+        let file = open().map_err(|source| RecordError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
         let w = csv::WriterBuilder::new()
             .has_headers(false)
             .from_writer(file);
@@ -162,7 +151,7 @@ impl<T: Serialize + DeserializeOwned> CsvWriter<T> {
             CsvWriter {
                 path: path.to_path_buf(),
                 w,
-                rows,
+                rows: rows_in(&bytes[..whole]),
                 _row: PhantomData,
             },
             (bytes.len() - whole) as u64,
@@ -203,16 +192,37 @@ impl<T: Serialize + DeserializeOwned> CsvWriter<T> {
     }
 }
 
+fn read_file(path: &Path) -> Result<Vec<u8>, RecordError> {
+    std::fs::read(path).map_err(|source| RecordError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// Bytes of the whole lines: every row is written whole with its line end, so what follows the
+/// last one is a row torn by a power cut.
+fn whole_len(bytes: &[u8]) -> usize {
+    bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1)
+}
+
+/// Rows in whole lines, the header not counted.
+fn rows_in(whole: &[u8]) -> u64 {
+    (whole.iter().filter(|&&b| b == b'\n').count() as u64).saturating_sub(1)
+}
+
+/// Whole rows of the record file at `path`, the header and a torn last row not counted.
+pub fn whole_rows(path: &Path) -> Result<u64, RecordError> {
+    let bytes = read_file(path)?;
+    Ok(rows_in(&bytes[..whole_len(&bytes)]))
+}
+
 /// Every row of the record file at `path`, with its line number; an error names the file, the
 /// line and the column. Every row is written whole with its line end, so bytes after the last
 /// line end are a row torn by a power cut: dropped, never misread (a cut number would still
 /// parse).
 pub fn read_rows<T: DeserializeOwned>(path: &Path) -> Result<Vec<(u64, T)>, RecordError> {
-    let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let whole = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    let bytes = read_file(path)?;
+    let whole = whole_len(&bytes);
     let mut r = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_reader(&bytes[..whole]);

@@ -16,7 +16,7 @@ pub mod rows;
 pub mod summary;
 
 pub use create::{Created, Existing, FolderError, RunLock};
-pub use csv_file::{CsvWriter, RecordError, read_rows};
+pub use csv_file::{CsvWriter, RecordError, read_rows, whole_rows};
 pub use document::DocumentError;
 pub use evaluation::{EVALUATION_FORMAT, EvaluationDoc, REPORT_FORMAT, ReportDoc};
 pub use fixed::Fixed;

@@ -3,13 +3,14 @@
 //! rows on the disk, and nothing the records do not hold.
 
 use planner_plan::plan::Plan;
+use planner_records::evaluation::RevisionDoc;
 use planner_records::journal::{self, Event};
 use planner_records::rows::{GaugeRow, ScanRow, TrackRow};
 use planner_records::summary::{
     FollowUps, SUMMARY_FORMAT, Summary, SummaryCoverage, SummaryFrames, SummaryStop, SummaryVerdict,
 };
 use planner_records::{RecordError, RunFile, RunFolder};
-use planner_results::Evaluation;
+use planner_results::{Evaluation, Reading};
 use thiserror::Error;
 
 /// Why a summary cannot be rebuilt.
@@ -24,6 +25,17 @@ pub enum RebuildError {
     /// The journal does not begin with its session.
     #[error("{}: the journal does not begin with its session entry", .0.display())]
     NoSession(std::path::PathBuf),
+}
+
+/// The plan `plan` and the one the journal's session names, as SHA-256 hex (now, then), when
+/// they differ: a planner that plans the mission otherwise would describe, or go on with,
+/// another inspection than the one recorded. `None` when they agree or the journal names none.
+pub fn plan_differs(plan: &Plan, read: &journal::Read) -> Option<(String, String)> {
+    let Some(Event::Session { plan_sha256, .. }) = read.entries.first().map(|e| &e.event) else {
+        return None;
+    };
+    let now = journal::sha256_hex(planner_plan::json::to_text(plan).as_bytes());
+    (now != *plan_sha256).then(|| (now, plan_sha256.clone()))
 }
 
 /// How the run ended, as its journal tells: its stop entry, or, when the journal ends without
@@ -122,7 +134,7 @@ pub fn summary(
                     .find(|(l, _)| l == leg)
                     .map(|k| k.1.as_str())
                 {
-                    Some("scan, follow-up") => driven_follow_ups += 1,
+                    Some(planner_exec::FOLLOW_UP_KIND) => driven_follow_ups += 1,
                     Some("scan") => scan_legs_done += 1,
                     _ => {}
                 }
@@ -189,5 +201,58 @@ pub fn summary(
         waited_s: 0.0,
         speed_up: 0.0,
         truth: None,
+    })
+}
+
+/// A run's closing documents made from its folder: the evaluation of every session's records
+/// (left unevaluated when the journal's last stop is not a completion), the summary the
+/// journal and records support, and the report of both.
+pub struct Rebuilt {
+    /// The evaluation against the mission's requirement.
+    pub evaluation: Evaluation,
+    /// The gauge readings it was made from.
+    pub readings: Vec<Reading>,
+    /// `summary.json`.
+    pub summary: Summary,
+    /// The evaluation's revision: the run's own (1), evaluated at the time given.
+    pub revision: RevisionDoc,
+    /// `report.html`.
+    pub html: String,
+}
+
+/// The closing documents of the run in `folder` of `plan`, from its journal `read` and its
+/// records, evaluated at `evaluated_utc`.
+pub fn documents(
+    plan: &Plan,
+    folder: &RunFolder,
+    read: &journal::Read,
+    evaluated_utc: String,
+) -> Result<Rebuilt, RebuildError> {
+    let (mut evaluation, readings) =
+        planner_results::evaluate_folder(plan, &plan.mission.acceptance, folder)?;
+    let stop = stop_of(read);
+    if stop.kind != "completed" {
+        evaluation.incomplete(&format!("{}: {}", stop.kind, stop.message));
+    }
+    let summary = summary(plan, folder, read, &evaluation)?;
+    let revision = RevisionDoc {
+        number: 1,
+        evaluated_utc,
+    };
+    let view = crate::view::RunView::read(folder)?;
+    let html = crate::record::document(
+        plan,
+        &view,
+        &summary,
+        &evaluation,
+        &revision,
+        &summary.started_utc,
+    );
+    Ok(Rebuilt {
+        evaluation,
+        readings,
+        summary,
+        revision,
+        html,
     })
 }

@@ -45,15 +45,7 @@ fn rebuild(folder: &RunFolder, m: &planner_mission::Mission) -> Result<ExitCode>
     let journal_path = folder.path(RunFile::Journal);
     let read = journal::read(&journal_path)?;
     let plan = planner_plan::plan(m);
-    // The journal names the plan the run drove: a planner that plans the mission otherwise
-    // would report another inspection than the one recorded.
-    let plan_text = planner_plan::json::to_text(&plan);
-    if let Some(journal::Entry {
-        event: journal::Event::Session { plan_sha256, .. },
-        ..
-    }) = read.entries.first()
-        && *plan_sha256 != journal::sha256_hex(plan_text.as_bytes())
-    {
+    if rebuild::plan_differs(&plan, &read).is_some() {
         anyhow::bail!(
             "{}: this planner plans the mission differently from the run recorded in {} \
              (another version?): nothing rebuilt",
@@ -61,17 +53,13 @@ fn rebuild(folder: &RunFolder, m: &planner_mission::Mission) -> Result<ExitCode>
             journal_path.display()
         );
     }
-    let (mut e, readings) = planner_results::evaluate_folder(&plan, &m.acceptance, folder)?;
-    let stop = rebuild::stop_of(&read);
-    if stop.kind != "completed" {
-        e.incomplete(&format!("{}: {}", stop.kind, stop.message));
-    }
-    let summary = rebuild::summary(&plan, folder, &read, &e)?;
-    let revision = RevisionDoc {
-        number: 1,
-        evaluated_utc: super::run::utc_now().1,
-    };
-    let inspected = summary.started_utc.clone();
+    let rebuild::Rebuilt {
+        evaluation: e,
+        readings,
+        summary,
+        revision,
+        html,
+    } = rebuild::documents(&plan, folder, &read, super::run::utc_now().1)?;
     if !folder.path(RunFile::Evaluation).exists() {
         planner_results::write_files(
             &plan,
@@ -79,8 +67,8 @@ fn rebuild(folder: &RunFolder, m: &planner_mission::Mission) -> Result<ExitCode>
             &e,
             &readings,
             folder,
-            &inspected,
-            revision.clone(),
+            &summary.started_utc,
+            revision,
         )
         .with_context(|| {
             format!(
@@ -89,8 +77,6 @@ fn rebuild(folder: &RunFolder, m: &planner_mission::Mission) -> Result<ExitCode>
             )
         })?;
     }
-    let view = RunView::read(folder)?;
-    let html = record::document(&plan, &view, &summary, &e, &revision, &inspected);
     let write = |file: RunFile, bytes: &[u8]| {
         let path = folder.path(file);
         planner_records::document::write_whole(&path, bytes)

@@ -6,7 +6,7 @@
 //! inspection. The earlier session's documents are kept under `sessions/N/`; its records are
 //! appended to, never rewritten (a row torn by the interruption is cut off first).
 
-use super::run::{EXIT_STOPPED, stop_on_signals, utc_now};
+use super::run::{end_on_stall, stop_on_signals, utc_now};
 use anyhow::{Context, Result};
 use planner_exec::RunOptions;
 use planner_exec::clock::{Clock, Offset, SimClock, WallClock};
@@ -15,8 +15,7 @@ use planner_exec::resume::{Resumption, from_journal};
 use planner_records::journal::{self, Event, RowSpan};
 use planner_records::rows::TrackRow;
 use planner_records::{RunFile, RunFolder, read_rows};
-use planner_report::view::RunView;
-use planner_report::{rebuild, record};
+use planner_report::rebuild;
 use std::io::BufRead;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -72,9 +71,7 @@ fn records_hold(folder: &RunFolder, r: &Resumption) -> Result<()> {
         (RunFile::Gauges, k.gauges),
     ] {
         let path = folder.path(file);
-        let bytes =
-            std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
-        let rows = (bytes.iter().filter(|&&b| b == b'\n').count() as u64).saturating_sub(1);
+        let rows = planner_records::whole_rows(&path)?;
         if rows < counted {
             anyhow::bail!(
                 "{}: {rows} rows, where the journal counts {counted} (a journal from another run?): not resumed",
@@ -114,12 +111,7 @@ fn checked(
     read: &journal::Read,
 ) -> Result<(planner_mission::Mission, planner_plan::plan::Plan)> {
     let dir = folder.dir().display();
-    let Some(Event::Session {
-        mission_sha256,
-        plan_sha256,
-        ..
-    }) = read.entries.first().map(|e| &e.event)
-    else {
+    let Some(Event::Session { mission_sha256, .. }) = read.entries.first().map(|e| &e.event) else {
         anyhow::bail!("{dir}: the journal does not begin with its session entry; not resumed");
     };
     let mission_path = folder.path(RunFile::Mission);
@@ -137,8 +129,7 @@ fn checked(
     }
     let m = planner_mission::load(&mission_path)?;
     let plan = planner_plan::plan(&m);
-    let plan_now = journal::sha256_hex(planner_plan::json::to_text(&plan).as_bytes());
-    if plan_now != *plan_sha256 {
+    if let Some((plan_now, plan_sha256)) = rebuild::plan_differs(&plan, read) {
         let recorded = std::fs::read_to_string(folder.path(RunFile::Plan))
             .ok()
             .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
@@ -155,16 +146,6 @@ fn checked(
         );
     }
     Ok((m, plan))
-}
-
-/// A leg's kind as the log names it.
-fn kind_label(leg: &planner_plan::plan::PlannedLeg) -> &'static str {
-    match (leg.follow_up, leg.kind) {
-        (true, _) => "scan, follow-up",
-        (false, planner_sdk::LegKind::Scan) => "scan",
-        (false, planner_sdk::LegKind::Gauge) => "gauge",
-        (false, planner_sdk::LegKind::Transit) => "transit",
-    }
 }
 
 /// What the resumption will do, as `planner plan` shows a plan.
@@ -191,7 +172,7 @@ fn preview(dir: &Path, plan: &planner_plan::plan::Plan, r: &Resumption, covered:
                 "next:"
             },
             leg.number,
-            kind_label(leg),
+            planner_exec::leg_label(leg),
             leg.line
                 .map_or(String::new(), |l| format!(", line {}", l + 1)),
             if r.interrupted.is_some() {
@@ -217,7 +198,7 @@ fn preview(dir: &Path, plan: &planner_plan::plan::Plan, r: &Resumption, covered:
         s += &format!(
             "    leg {:>3}  {:<16} {:<6} ({:.0}, {:.0}) → ({:.0}, {:.0}) mm\n",
             leg.number,
-            kind_label(leg),
+            planner_exec::leg_label(leg),
             leg.travel.to_string(),
             leg.from.x * 1e3,
             leg.from.y * 1e3,
@@ -270,12 +251,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     let recording_name = format!("run-{}.mcap", r.session);
     let mission_text = std::fs::read_to_string(folder.path(RunFile::Mission))?;
-    let plugins = [
-        ("localization", m.localization.plugin.plugin.as_str()),
-        ("source", m.localization.source.name()),
-        ("drive", m.drive.plugin.as_str()),
-        ("probe", m.probe.plugin.plugin.as_str()),
-    ];
+    let plugins = super::run::plugins_of(&m);
     let recording_path = folder.dir().join(&recording_name);
     // The records' times go on from the last one written.
     let last_track = read_rows::<TrackRow>(&folder.path(RunFile::Track))
@@ -337,20 +313,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
         ..RunOptions::default()
     };
     stop_on_signals(&opts)?;
-    let stalled = a.run.clone();
-    opts.on_stall = Some(std::sync::Arc::new(move |why: &str| {
-        eprintln!(
-            "planner: {why}; ending the process. The records up to the last tick are in {}",
-            stalled.display()
-        );
-        std::process::exit(i32::from(EXIT_STOPPED));
-    }));
+    opts.on_stall = Some(end_on_stall(&a.run));
     let (mut sim, mut wall) = (SimClock::default(), wall);
-    let inner: &mut dyn Clock = if on_wall || b.real_time {
-        &mut wall
-    } else {
-        &mut sim
-    };
+    let inner: &mut dyn Clock = if on_wall { &mut wall } else { &mut sim };
     let mut clock = Offset { inner, offset: t0 };
     let bar = if a.quiet {
         indicatif::ProgressBar::hidden()
@@ -367,30 +332,24 @@ pub fn run(a: Args) -> Result<ExitCode> {
     drop(rec);
     // The whole inspection, every session's records, from the folder.
     let read = journal::read(&folder.path(RunFile::Journal))?;
-    let (mut e, readings) = planner_results::evaluate_folder(&plan, &m.acceptance, &folder)?;
-    let stop = rebuild::stop_of(&read);
-    if stop.kind != "completed" {
-        e.incomplete(&format!("{}: {}", stop.kind, stop.message));
-    }
-    let summary = rebuild::summary(&plan, &folder, &read, &e)?;
-    let revision = planner_records::evaluation::RevisionDoc {
-        number: 1,
-        evaluated_utc: utc_now().1,
-    };
-    let inspected = summary.started_utc.clone();
+    let rebuild::Rebuilt {
+        evaluation: e,
+        readings,
+        summary,
+        revision,
+        html,
+    } = rebuild::documents(&plan, &folder, &read, utc_now().1)?;
     if let Err(err) = planner_results::write_files(
         &plan,
         &m.acceptance,
         &e,
         &readings,
         &folder,
-        &inspected,
-        revision.clone(),
+        &summary.started_utc,
+        revision,
     ) {
         unwritten.push(format!("cannot write the evaluation in {dir}: {err}"));
     }
-    let view = RunView::read(&folder)?;
-    let html = record::document(&plan, &view, &summary, &e, &revision, &inspected);
     unwritten.extend(super::write_documents(&folder, &summary, html)?);
     let mut lines = super::verdict_lines(&m.name, &e);
     lines.push(format!(

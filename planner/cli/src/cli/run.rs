@@ -8,7 +8,7 @@ use planner_exec::{RunOptions, backends, clock::SimClock, records::Recorder};
 use planner_plan::json;
 use planner_records::{Existing, FolderError, RunFile, RunFolder, journal};
 use planner_report::{report, svg};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Exit code of a run that stopped before completing the mission.
@@ -174,12 +174,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let folder = rec.folder().clone();
     let mission_text = std::fs::read_to_string(&a.mission).unwrap_or_default();
     super::write_file(&folder.path(RunFile::Mission), &mission_text)?;
-    let plugins = [
-        ("localization", m.localization.plugin.plugin.as_str()),
-        ("source", m.localization.source.name()),
-        ("drive", m.drive.plugin.as_str()),
-        ("probe", m.probe.plugin.plugin.as_str()),
-    ];
+    let plugins = plugins_of(&m);
     // Hardware keeps the wall clock's pace; watched live, a simulated run goes at that pace too.
     let on_wall = a.live.is_some() || a.ros2 || a.real_time || b.real_time;
     // The recording's clock: the wall's at run time 0, or the simulated run's fixed start.
@@ -261,16 +256,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     } else {
         &mut sim_clock
     };
-    // The last resort: a loop that stays silent after the supervisor stopped the drive is
-    // given up on, with what was recorded row by row left in the folder.
-    let stalled_dir = dir.clone();
-    opts.on_stall = Some(std::sync::Arc::new(move |why: &str| {
-        eprintln!(
-            "planner: {why}; ending the process. The records up to the last tick are in {}",
-            stalled_dir.display()
-        );
-        std::process::exit(i32::from(EXIT_STOPPED));
-    }));
+    opts.on_stall = Some(end_on_stall(&dir));
     // The disk must hold the mission: its recording at the mission's image rate and its
     // record files. Short of it the run still goes (what fits is kept, and the run stops
     // safely when the disk is full), but it says so first.
@@ -371,6 +357,29 @@ pub fn run(a: Args) -> Result<ExitCode> {
         &evaluation,
         &a.mission.display().to_string(),
     )
+}
+
+/// The last resort: a loop that stays silent after the supervisor stopped the drive is given
+/// up on, with what was recorded row by row left in `dir`.
+pub(super) fn end_on_stall(dir: &Path) -> planner_exec::OnStall {
+    let dir = dir.to_path_buf();
+    std::sync::Arc::new(move |why: &str| {
+        eprintln!(
+            "planner: {why}; ending the process. The records up to the last tick are in {}",
+            dir.display()
+        );
+        std::process::exit(i32::from(EXIT_STOPPED));
+    })
+}
+
+/// The back ends a mission names, slot by slot, as the recording's metadata lists them.
+pub(super) fn plugins_of(m: &planner_mission::Mission) -> [(&'static str, &str); 4] {
+    [
+        ("localization", m.localization.plugin.plugin.as_str()),
+        ("source", m.localization.source.name()),
+        ("drive", m.drive.plugin.as_str()),
+        ("probe", m.probe.plugin.plugin.as_str()),
+    ]
 }
 
 /// Wall-clock seconds left: the mission time left at the pace the run has kept so far (a
