@@ -284,20 +284,65 @@ fn replay_reproduces_every_estimate_and_command_and_shows_what_another_setting_w
     assert!((lines[0]["parallel_distance_mm"].as_f64().unwrap() - 200.0).abs() < 3.0);
 }
 
+/// The example records one depth image in ten: replay localizes those ticks again and gives
+/// the others their recorded estimates, so the fusion and the controller still run on every
+/// tick and reproduce every command; another localizer setting changes only what it can.
 #[test]
-fn replay_refuses_a_recording_without_every_frame() {
+fn replay_of_one_image_in_ten_recomputes_those_ticks_and_reproduces_every_command() {
     let text = std::fs::read_to_string(root().join("missions/receipt-2x1-steel.yaml"))
         .unwrap()
-        .replace("  seed: 1\n", "  seed: 1\n  blank_frames_after_s: 5\n");
+        .replace("  seed: 1\n", "  seed: 1\n  blank_frames_after_s: 20\n");
+    assert!(text.contains("depth_image_every: 10"));
     let m = mission_file("mcap", "sparse", &text);
     let out = out_dir("sparse");
     run(&m, &out);
-    let o = planner(&["replay", out.join("run.mcap").to_str().unwrap()]);
-    let err = String::from_utf8_lossy(&o.stderr);
+    let mcap = out.join("run.mcap");
+    let o = planner(&["replay", mcap.to_str().unwrap(), "--json"]);
     assert!(
-        !o.status.success() && err.contains("one depth frame in 10 was recorded"),
-        "{err}"
+        crate::common::completed(&o),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
     );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["identical"], true, "{v}");
+    assert_eq!(v["rounded"], false);
+    let ticks = v["localizing_ticks"].as_u64().unwrap();
+    let recomputed = v["recomputed_ticks_s"].as_array().unwrap();
+    let n = recomputed.len() as u64;
+    assert!(ticks > 150, "{ticks}");
+    assert!(n * 10 >= ticks && n * 10 < ticks + 10, "{n} of {ticks}");
+    assert_eq!(v["estimates"]["count"].as_u64(), Some(n));
+    assert_eq!(v["as_recorded_ticks"].as_u64(), Some(ticks - n));
+    assert!(v["commands"]["count"].as_u64().unwrap() >= ticks);
+    let s = summary(&out);
+    assert_eq!(v["stop"]["kind"], s["stop"]["kind"]);
+
+    // The paper's raster re-computes the ticks with an image: its differences are there, and
+    // the commands follow them.
+    let cfg = out.join("paper.yaml");
+    std::fs::write(&cfg, "mode: paper\n").unwrap();
+    let o = planner(&[
+        "replay",
+        mcap.to_str().unwrap(),
+        "--localization-config",
+        cfg.to_str().unwrap(),
+        "--out",
+        out.join("paper").to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let p: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let at: Vec<f64> = recomputed.iter().map(|t| t.as_f64().unwrap()).collect();
+    let diffs = p["estimates"]["differences"].as_array().unwrap();
+    assert!(diffs.len() > 10, "{p}");
+    for d in diffs {
+        let t = d["time_s"].as_f64().unwrap();
+        assert!(
+            at.iter().any(|a| (a - t).abs() < 1e-6),
+            "a difference at {t} s, a tick replayed as recorded"
+        );
+    }
+    assert!(p["commands"]["ticks_differing"].as_u64().unwrap() > 10);
 }
 
 #[test]

@@ -211,6 +211,20 @@ fn a_run_killed_anywhere_resumes_to_the_same_inspection() {
             html.contains("Interrupted and resumed"),
             "{what}: the report does not say"
         );
+        // A leg driven again has its first pass drawn apart on the plate map.
+        let first_pass = journal::read(&dir.join("journal.log"))
+            .unwrap()
+            .entries
+            .iter()
+            .any(|e| match &e.event {
+                Event::Resumed { superseded: s, .. } => s.to.track >= s.from.track + 2,
+                _ => false,
+            });
+        assert_eq!(
+            html.contains("fill=\"#ffcc80\"/><text"),
+            first_pass,
+            "{what}: the superseded pass on the map"
+        );
         let _ = std::fs::remove_dir_all(&dir);
     };
     // Two at a time: each is one process, the machine has cores for two.
@@ -247,6 +261,14 @@ fn a_run_killed_anywhere_resumes_to_the_same_inspection() {
     assert!((cover - want_cover).abs() < 0.5);
     assert_records_whole(&dir, "interrupted twice", &per_leg);
     assert!(dir.join("run-2.mcap").exists() && dir.join("run-3.mcap").exists());
+    // A later session's recording starts mid-mission: replay says so instead of driving the
+    // plan from its first leg on another leg's data.
+    let o = crate::common::planner(&["replay", dir.join("run-3.mcap").to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("a resumed session's recording"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
     let _ = std::fs::remove_dir_all(&reference);
 }

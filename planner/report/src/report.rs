@@ -192,6 +192,11 @@ pub fn run_html(plan: &Plan, run: &RunView, summary: &Summary) -> String {
         };
         polyline(&mut svg, &f, &[leg.from, leg.to], colour, 4.0, "");
     }
+    // A leg's first pass, driven again after an interruption: wide and pale under the paths,
+    // so the second pass reads as the one that counts.
+    for r in &run.resumptions {
+        polyline(&mut svg, &f, &r.first_pass, "#ffcc80", 5.0, "");
+    }
     polyline(&mut svg, &f, &run.true_path, "#2e7d32", 1.6, "");
     polyline(&mut svg, &f, &run.path, "#0d47a1", 1.2, "4 2");
     for p in &run.refused_at {
@@ -253,6 +258,15 @@ pub fn run_html(plan: &Plan, run: &RunView, summary: &Summary) -> String {
         MARGIN + 590.0,
         MARGIN + 690.0
     );
+    if run.resumptions.iter().any(|r| r.first_pass.len() > 1) {
+        let _ = writeln!(
+            svg,
+            "<g font-size=\"12\"><rect x=\"{MARGIN}\" y=\"{:.0}\" width=\"14\" height=\"6\" fill=\"#ffcc80\"/><text x=\"{:.0}\" y=\"{:.0}\">first pass of a leg driven again after an interruption (superseded)</text></g>",
+            ly + 12.0,
+            MARGIN + 20.0,
+            ly + 18.0
+        );
+    }
     // Thickness colour scale: the ramp the gauges are drawn with, labelled with the readings'
     // range.
     if lo.is_finite() && hi.is_finite() {

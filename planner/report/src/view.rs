@@ -67,6 +67,8 @@ pub struct ResumedView {
     pub leg: Option<usize>,
     /// Scan samples and gauges of that leg's first pass, superseded.
     pub superseded: (u64, u64),
+    /// The path of that first pass (estimated), plate m: driven again, drawn apart.
+    pub first_pass: Vec<Point2>,
 }
 
 fn p(x: Real, y: Real) -> Point2 {
@@ -112,7 +114,30 @@ impl RunView {
     /// Read back from a run folder's records.
     pub fn read(folder: &RunFolder) -> Result<RunView, RecordError> {
         let mut v = RunView::default();
-        for (_, t) in read_rows::<TrackRow>(&folder.path(RunFile::Track))? {
+        // A run without a journal (from before it had one) was never resumed.
+        let mut spans = Vec::new();
+        if let Ok(read) = planner_records::journal::read(&folder.path(RunFile::Journal)) {
+            for e in read.entries {
+                if let planner_records::journal::Event::Resumed {
+                    session,
+                    time_s,
+                    leg,
+                    superseded: sp,
+                    ..
+                } = e.event
+                {
+                    spans.push(sp);
+                    v.resumptions.push(ResumedView {
+                        session,
+                        time_s,
+                        leg,
+                        superseded: (sp.to.scans - sp.from.scans, sp.to.gauges - sp.from.gauges),
+                        first_pass: Vec::new(),
+                    });
+                }
+            }
+        }
+        for (line, t) in read_rows::<TrackRow>(&folder.path(RunFile::Track))? {
             let at = p(t.est_x_mm.get(), t.est_y_mm.get());
             v.path.push(at);
             if let (Some(x), Some(y)) = (t.true_x_mm, t.true_y_mm) {
@@ -120,6 +145,10 @@ impl RunView {
             }
             if t.refused.is_some() {
                 v.refused_at.push(at);
+            }
+            // A row's line is its number plus the header's.
+            if let Some(k) = spans.iter().position(|s| s.holds(RunFile::Track, line - 1)) {
+                v.resumptions[k].first_pass.push(at);
             }
         }
         // The path is all that was driven; what was measured, less a resumption's superseded
@@ -142,26 +171,6 @@ impl RunView {
                     amplitude: a.get() / 100.0,
                     back_wall: s.back_wall_percent.get() / 100.0,
                 });
-            }
-        }
-        // A run without a journal (from before it had one) was never resumed.
-        if let Ok(read) = planner_records::journal::read(&folder.path(RunFile::Journal)) {
-            for e in read.entries {
-                if let planner_records::journal::Event::Resumed {
-                    session,
-                    time_s,
-                    leg,
-                    superseded: sp,
-                    ..
-                } = e.event
-                {
-                    v.resumptions.push(ResumedView {
-                        session,
-                        time_s,
-                        leg,
-                        superseded: (sp.to.scans - sp.from.scans, sp.to.gauges - sp.from.gauges),
-                    });
-                }
             }
         }
         Ok(v)

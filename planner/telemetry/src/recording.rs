@@ -87,6 +87,8 @@ fn transform(
 }
 
 /// `/edge/estimate`: the localizer's answer for a frame, as recorded and as replay compares it.
+/// The `_m`, `_rad` and residual fields carry the same estimate in SI units to the bit, so that
+/// a replay of a recording without that frame's image feeds the fusion exactly what it had.
 pub(crate) fn estimate_json(
     leg: usize,
     e: Option<&planner_sdk::EdgeEstimate>,
@@ -99,6 +101,13 @@ pub(crate) fn estimate_json(
         "perpendicular_distance_mm": e.and_then(|e| e.perpendicular_distance).map(|d| d * 1e3),
         "edge_points": e.map(|e| e.quality.edge_points),
         "refused": refused,
+        "edge_side": e.map(|e| e.edge_side.to_string()),
+        "parallel_distance_m": e.map(|e| e.parallel_distance),
+        "skew_rad": e.map(|e| e.skew),
+        "perpendicular_distance_m": e.and_then(|e| e.perpendicular_distance),
+        "line_residual_m": e.map(|e| e.quality.line_residual),
+        "plane_residual_m": e.map(|e| e.quality.plane_residual),
+        "missing_fraction": e.map(|e| e.quality.missing_fraction),
     })
 }
 
@@ -257,6 +266,13 @@ impl Recording {
                     ("perpendicular_distance_mm", "number?"),
                     ("edge_points", "integer?"),
                     ("refused", "string?"),
+                    ("edge_side", "string?"),
+                    ("parallel_distance_m", "number?"),
+                    ("skew_rad", "number?"),
+                    ("perpendicular_distance_m", "number?"),
+                    ("line_residual_m", "number?"),
+                    ("plane_residual_m", "number?"),
+                    ("missing_fraction", "number?"),
                 ][..],
             ),
             (

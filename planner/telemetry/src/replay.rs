@@ -1,16 +1,19 @@
 //! Replay of a run's recording (`run.mcap`): the recorded depth frames, encoder readings and
 //! probe readings become the frame source, drive and probe of a new run of the same executor,
 //! localizer, fusion and controller, so that the estimates and commands can be compared tick by
-//! tick with what was recorded (identical when nothing changed).
+//! tick with what was recorded (identical when nothing changed). A recording keeps one depth
+//! image in N: the ticks with an image are localized again, the others are given the estimate
+//! recorded for them, so the fusion and controller still run on every tick.
 
 use crate::recording::{command_json, estimate_json, nanos};
 use foxglove::messages::{CameraCalibration, RawImage};
 use planner_exec::backends::{Backends, on_thread};
 use planner_exec::telemetry::{Telemetry, Tick};
-use planner_sdk::math::Real;
+use planner_sdk::math::{Point3, Real};
 use planner_sdk::{
-    Drive, EdgeEstimate, EdgeSide, EncoderCounts, FrameSource, GaugeReading, Indication,
-    Intrinsics, PluginError, Probe, ScanSample, WheelSpeeds,
+    DepthFrame, Drive, EdgeEstimate, EdgeSide, EncoderCounts, EstimateQuality, FrameSource,
+    GaugeReading, Indication, Intrinsics, Localization, LocalizationContext, Localizer,
+    PluginError, Probe, Refusal, ScanSample, WheelSpeeds,
 };
 use prost::Message as _;
 use serde_json::Value;
@@ -75,6 +78,17 @@ pub enum ReplayError {
     Missing(String),
 }
 
+/// How a replay answers one of the run's localizing ticks.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Answer {
+    /// Its depth image was recorded (the index in `Recorded::frames`): localize it again.
+    Recompute(usize),
+    /// Its image was not recorded: the localizer's answer as recorded.
+    AsRecorded(Localization),
+    /// The camera gave no frame.
+    NoFrame,
+}
+
 /// What a recording holds, in order.
 #[derive(Debug, Default)]
 pub struct Recorded {
@@ -95,10 +109,77 @@ pub struct Recorded {
     pub gauges: Vec<GaugeReading>,
     /// `/edge/estimate` messages as recorded.
     pub estimates: Vec<(u64, Value)>,
+    /// How to answer each of them (as `estimates`).
+    pub answers: Vec<Answer>,
+    /// Some answers given as recorded are rounded (a recording from before estimates carried
+    /// their SI values), so the fusion may differ in the last digits.
+    pub rounded: bool,
     /// `/cmd/wheels` messages as recorded.
     pub commands: Vec<(u64, Value)>,
     /// True when the file ended without its summary (a crash or a cut).
     pub truncated: bool,
+}
+
+impl Recorded {
+    /// How many localizing ticks had their image recorded.
+    pub fn recomputed(&self) -> usize {
+        self.answers
+            .iter()
+            .filter(|a| matches!(a, Answer::Recompute(_)))
+            .count()
+    }
+}
+
+/// The localizer's answer as `/edge/estimate` recorded it; `side` is its leg's edge, for
+/// recordings whose estimates do not say. Rounded (mm and degrees back to SI) when the
+/// message has no SI values; the flag says so.
+fn recorded_answer(v: &Value, side: Option<EdgeSide>) -> Result<(Localization, bool), ReplayError> {
+    if let Some(reason) = v["refused"].as_str() {
+        return Ok((
+            Localization::Refused(Refusal {
+                reason: reason.to_string(),
+                quality: None,
+            }),
+            false,
+        ));
+    }
+    let si = |exact: &str, rounded: &str, scale: Real| -> Option<(Real, bool)> {
+        v[exact]
+            .as_f64()
+            .map(|x| (x, false))
+            .or_else(|| v[rounded].as_f64().map(|x| (x * scale, true)))
+    };
+    let missing = || ReplayError::Missing(format!("an estimate without its values: {v}"));
+    let (e, r1) = si("parallel_distance_m", "parallel_distance_mm", 1e-3).ok_or_else(missing)?;
+    let (skew, r2) = si("skew_rad", "skew_deg", (1.0 as Real).to_radians()).ok_or_else(missing)?;
+    let ahead = si(
+        "perpendicular_distance_m",
+        "perpendicular_distance_mm",
+        1e-3,
+    );
+    let edge_side = match v["edge_side"].as_str() {
+        Some("left") => EdgeSide::Left,
+        Some("right") => EdgeSide::Right,
+        _ => side.ok_or_else(|| {
+            ReplayError::Missing(format!("an estimate on a leg of no known edge: {v}"))
+        })?,
+    };
+    let rounded = r1 || r2 || ahead.is_some_and(|a| a.1) || v["line_residual_m"].is_null();
+    Ok((
+        Localization::Estimate(EdgeEstimate {
+            edge_side,
+            parallel_distance: e,
+            skew,
+            perpendicular_distance: ahead.map(|a| a.0),
+            quality: EstimateQuality {
+                edge_points: v["edge_points"].as_u64().unwrap_or(0) as u32,
+                line_residual: v["line_residual_m"].as_f64().unwrap_or(0.0),
+                plane_residual: v["plane_residual_m"].as_f64().unwrap_or(0.0),
+                missing_fraction: v["missing_fraction"].as_f64().unwrap_or(0.0),
+            },
+        }),
+        rounded,
+    ))
 }
 
 fn f(v: &Value, k: &str) -> Result<Real, ReplayError> {
@@ -148,6 +229,8 @@ pub fn read(bytes: &[u8]) -> Result<Recorded, ReplayError> {
     .map_err(|e| ReplayError::Unreadable(e.to_string()))?;
     let mut k: Option<(u32, u32, [f64; 9])> = None;
     let mut pending: Option<(u32, u32, Vec<u16>)> = None;
+    // The last recorded frame not yet answered: the frame of the next estimate.
+    let mut unanswered: Option<usize> = None;
     for m in stream {
         let Ok(m) = m else {
             r.truncated = true;
@@ -195,6 +278,7 @@ pub fn read(bytes: &[u8]) -> Result<Recorded, ReplayError> {
                     ppy: kk[5],
                     depth_scale: f(&v, "depth_scale")?,
                 };
+                unanswered = Some(r.frames.len());
                 r.frames.push((intr, px));
                 r.frame_times.push(at);
             }
@@ -235,7 +319,20 @@ pub fn read(bytes: &[u8]) -> Result<Recorded, ReplayError> {
                 r.legs
                     .push((at, v["leg"].as_u64().unwrap_or(0) as usize, side));
             }
-            "/edge/estimate" => r.estimates.push((at, json().unwrap_or_default())),
+            "/edge/estimate" => {
+                let v = json().unwrap_or_default();
+                let answer = match unanswered.take() {
+                    Some(i) => Answer::Recompute(i),
+                    None if v["refused"].as_str() == Some("no frame") => Answer::NoFrame,
+                    None => {
+                        let (l, rounded) = recorded_answer(&v, r.legs.last().and_then(|l| l.2))?;
+                        r.rounded |= rounded;
+                        Answer::AsRecorded(l)
+                    }
+                };
+                r.answers.push(answer);
+                r.estimates.push((at, v));
+            }
             "/cmd/wheels" => r.commands.push((at, json().unwrap_or_default())),
             _ => {}
         }
@@ -243,11 +340,23 @@ pub fn read(bytes: &[u8]) -> Result<Recorded, ReplayError> {
     Ok(r)
 }
 
-/// The recorded frames, in order.
+/// The recorded frames at the ticks that had them; at a tick whose image was not recorded, a
+/// stand-in (the last recorded image, or a blank one) that the localizer is not shown.
 pub struct ReplaySource {
-    frames: VecDeque<(Intrinsics, Vec<u16>)>,
-    current: Option<(Intrinsics, Vec<u16>)>,
+    frames: Vec<(Intrinsics, Vec<u16>)>,
+    steps: VecDeque<Answer>,
+    current: Option<usize>,
+    blank: Vec<u16>,
     fallback: Intrinsics,
+}
+
+impl ReplaySource {
+    fn next_frame(&self) -> Option<usize> {
+        self.steps.iter().find_map(|a| match a {
+            Answer::Recompute(i) => Some(*i),
+            _ => None,
+        })
+    }
 }
 
 impl FrameSource for ReplaySource {
@@ -256,20 +365,79 @@ impl FrameSource for ReplaySource {
     }
 
     fn intrinsics(&self) -> Intrinsics {
-        self.frames
-            .front()
-            .map(|f| f.0)
-            .or(self.current.as_ref().map(|c| c.0))
-            .unwrap_or(self.fallback)
+        let at = match self.steps.front() {
+            Some(Answer::Recompute(i)) => Some(*i),
+            _ => self.current.or(self.next_frame()),
+        };
+        at.map_or(self.fallback, |i| self.frames[i].0)
     }
 
     fn frame(&mut self, _t: Real) -> Result<Option<&[u16]>, PluginError> {
-        self.current = self.frames.pop_front();
-        match &self.current {
-            Some((_, px)) => Ok(Some(px)),
+        match self.steps.pop_front() {
+            Some(Answer::Recompute(i)) => {
+                self.current = Some(i);
+                Ok(Some(&self.frames[i].1))
+            }
+            Some(Answer::AsRecorded(_)) => Ok(Some(match self.current {
+                Some(i) => &self.frames[i].1,
+                None => {
+                    let k = self.fallback;
+                    self.blank.resize(k.width as usize * k.height as usize, 0);
+                    &self.blank
+                }
+            })),
+            Some(Answer::NoFrame) => Ok(None),
             None => Err(PluginError::Runtime(
                 "the recording has no more frames".into(),
             )),
+        }
+    }
+}
+
+/// The localizer being replayed, given only the ticks whose image was recorded; the other
+/// ticks are answered as the recording says.
+pub struct ReplayLocalizer {
+    inner: Box<dyn Localizer>,
+    answers: VecDeque<Answer>,
+    recomputed_last: bool,
+}
+
+impl Localizer for ReplayLocalizer {
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+
+    fn start(&mut self) -> Result<(), PluginError> {
+        self.inner.start()
+    }
+
+    fn stop(&mut self) -> Result<(), PluginError> {
+        self.inner.stop()
+    }
+
+    fn localize(
+        &mut self,
+        frame: &DepthFrame<'_>,
+        context: &LocalizationContext<'_>,
+    ) -> Result<Localization, PluginError> {
+        // The source gave no frame where the recording has none, so this call is the next
+        // tick that had one.
+        while self.answers.front() == Some(&Answer::NoFrame) {
+            self.answers.pop_front();
+        }
+        let answer = self.answers.pop_front();
+        self.recomputed_last = matches!(answer, Some(Answer::Recompute(_)));
+        match answer {
+            Some(Answer::AsRecorded(l)) => Ok(l),
+            _ => self.inner.localize(frame, context),
+        }
+    }
+
+    fn edge_points(&self) -> &[Point3] {
+        if self.recomputed_last {
+            self.inner.edge_points()
+        } else {
+            &[]
         }
     }
 }
@@ -323,17 +491,32 @@ impl Probe for ReplayProbe {
     }
 }
 
-/// Puts the recorded inputs in place of `b`'s source, drive and probe (the localizer stays:
-/// it is what a replay re-runs), and drops the simulator's truth.
-pub fn install(b: &mut Backends, r: Recorded, fallback: Intrinsics) {
+/// Puts the recorded inputs in place of `b`'s source, drive and probe, has `b`'s localizer
+/// (what a replay re-runs) answer the ticks without a recorded image as recorded, and drops
+/// the simulator's truth.
+pub fn install(b: &mut Backends, r: Recorded, fallback: Intrinsics) -> Result<(), PluginError> {
     let (frames, encoders) = (r.frames, r.encoders);
     let (scans, gauges) = (r.scans, r.gauges);
+    let answers: VecDeque<Answer> = r.answers.into();
+    let steps = answers.clone();
+    b.localizer
+        .call("replay", std::time::Duration::from_secs(10), move |l| {
+            let inner = std::mem::replace(l, Box::new(Unset));
+            *l = Box::new(ReplayLocalizer {
+                inner,
+                answers,
+                recomputed_last: false,
+            });
+        })
+        .map_err(|e| PluginError::Runtime(e.to_string()))?;
     b.source = on_thread(
         "replay source",
         move || -> Box<dyn FrameSource> {
             Box::new(ReplaySource {
-                frames: frames.into(),
+                frames,
+                steps,
                 current: None,
+                blank: Vec::new(),
                 fallback,
             })
         },
@@ -359,6 +542,24 @@ pub fn install(b: &mut Backends, r: Recorded, fallback: Intrinsics) {
         |p| p.name(),
     );
     b.truth = None;
+    Ok(())
+}
+
+/// What stands in a localizer's place for the instant it is wrapped.
+struct Unset;
+
+impl Localizer for Unset {
+    fn name(&self) -> &str {
+        "unset"
+    }
+
+    fn localize(
+        &mut self,
+        _frame: &DepthFrame<'_>,
+        _context: &LocalizationContext<'_>,
+    ) -> Result<Localization, PluginError> {
+        Err(PluginError::Runtime("no localizer".into()))
+    }
 }
 
 /// One tick where the replay differs from the recording.

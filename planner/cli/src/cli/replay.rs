@@ -1,7 +1,9 @@
 //! `planner replay RUN/run.mcap`: feeds a run's recorded depth frames, encoder readings and probe
 //! readings through the localizer, fusion and controller again, and compares the estimates and
 //! wheel commands tick by tick with the recorded ones; with `--localization-config`, shows how
-//! another localizer setting would have behaved on exactly the same data.
+//! another localizer setting would have behaved on exactly the same data. Where the recording
+//! kept one image in N, the ticks with an image are localized again and the others take the
+//! estimate recorded for them; the comparison of estimates covers the re-computed ticks.
 
 use anyhow::{Context, Result, bail};
 use planner_exec::{RunOptions, backends, clock::SimClock, records::Recorder};
@@ -56,13 +58,6 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let mut m = planner_mission::load_str(&recorded.mission_text, &mission_path)
         .with_context(|| format!("{}: the recorded mission", a.recording.display()))?;
     m.dir = Some(run_dir.clone());
-    if m.recording.depth_image_every != 1 {
-        bail!(
-            "{}: one depth frame in {} was recorded; replay needs them all (recording: {{depth_image_every: 1}})",
-            a.recording.display(),
-            m.recording.depth_image_every
-        );
-    }
     if let Some(p) = &a.localization_config {
         m.localization.plugin.config = super::read_settings(p)?;
     }
@@ -72,12 +67,31 @@ pub fn run(a: Args) -> Result<ExitCode> {
     m.drive.config = Value::Null;
     m.probe.plugin.plugin = "sim-ut".into();
     let plan = planner_plan::plan(&m);
+    if let (Some(first), Some(planned)) = (recorded.legs.first(), plan.legs.first())
+        && first.1 != planned.number
+    {
+        bail!(
+            "{}: a resumed session's recording (it starts at leg {}); replay runs a mission from its first leg: replay the run's first recording, run.mcap",
+            a.recording.display(),
+            first.1
+        );
+    }
     let mut b = backends::build(&m)?;
     let old_estimates = std::mem::take(&mut recorded.estimates);
     let old_commands = std::mem::take(&mut recorded.commands);
-    let (frames, truncated) = (recorded.frames.len(), recorded.truncated);
+    let (frames, truncated, rounded) =
+        (recorded.frames.len(), recorded.truncated, recorded.rounded);
+    // Which localizing ticks are localized again: those whose image was recorded.
+    let recomputed: Vec<usize> = recorded
+        .answers
+        .iter()
+        .enumerate()
+        .filter(|(_, a)| matches!(a, replay::Answer::Recompute(_)))
+        .map(|(i, _)| i)
+        .collect();
     let mission_text = recorded.mission_text.clone();
-    replay::install(&mut b, recorded, m.crawler.camera.intrinsics);
+    replay::install(&mut b, recorded, m.crawler.camera.intrinsics)
+        .context("cannot put the recording in place of the back ends")?;
 
     let out = a.out.clone().unwrap_or_else(|| run_dir.join("replay"));
     let mut rec = Recorder::create(&out)
@@ -109,7 +123,22 @@ pub fn run(a: Args) -> Result<ExitCode> {
     rec.close_observers(result.stop.time_s)
         .map_err(|(name, e)| anyhow::anyhow!("cannot finish {name}: {e}"))?;
     let new = collector.take();
-    let (n_est, d_est) = replay::compare(&old_estimates, &new.estimates, ESTIMATE_FIELDS);
+    let localizing = old_estimates.len();
+    let only_recomputed = |all: &[(u64, Value)]| -> Vec<(u64, Value)> {
+        recomputed
+            .iter()
+            .filter_map(|&i| all.get(i).cloned())
+            .collect()
+    };
+    let (n_est, d_est) = replay::compare(
+        &only_recomputed(&old_estimates),
+        &only_recomputed(&new.estimates),
+        ESTIMATE_FIELDS,
+    );
+    let recomputed_s: Vec<f64> = recomputed
+        .iter()
+        .map(|&i| old_estimates[i].0 as f64 / 1e9)
+        .collect();
     let (n_cmd, d_cmd) = replay::compare(&old_commands, &new.commands, COMMAND_FIELDS);
     let ticks_differing = |d: &[Difference]| {
         let mut t: Vec<u64> = d.iter().map(|x| (x.time_s * 1e3).round() as u64).collect();
@@ -122,6 +151,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
             "recording": a.recording,
             "truncated": truncated,
             "frames": frames,
+            "localizing_ticks": localizing,
+            "recomputed_ticks_s": recomputed_s,
+            "as_recorded_ticks": localizing - recomputed.len(),
+            "rounded": rounded,
             "stop": {"kind": result.stop.kind, "message": result.stop.message},
             "estimates": {"count": n_est, "ticks_differing": ticks_differing(&d_est), "differences": d_est.iter().map(diff_json).collect::<Vec<_>>()},
             "commands": {"count": n_cmd, "ticks_differing": ticks_differing(&d_cmd), "differences": d_cmd.iter().map(diff_json).collect::<Vec<_>>()},
@@ -152,13 +185,23 @@ pub fn run(a: Args) -> Result<ExitCode> {
         }
     }
     super::out(&format!(
-        "{}: {} frames replayed{}; estimates: {}; wheel commands: {}; the replay ended with {} ({}). Records: {}",
+        "{}: {} of {localizing} localizing ticks re-computed from their recorded images{}{}; estimates: {}; wheel commands: {}; the replay ended with {} ({}). Records: {}",
         a.recording.display(),
-        frames,
-        if truncated {
-            " (the recording was cut short)"
+        recomputed.len(),
+        if recomputed.len() < localizing {
+            format!(
+                ", the other {} given the estimates recorded for them",
+                localizing - recomputed.len()
+            )
         } else {
-            ""
+            String::new()
+        },
+        match (truncated, rounded) {
+            (true, _) => " (the recording was cut short)",
+            (false, true) => {
+                " (the recording keeps those estimates rounded: the fusion may differ in the last digits)"
+            }
+            _ => "",
         },
         if d_est.is_empty() {
             format!("all {n_est} identical")

@@ -314,6 +314,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
     };
     stop_on_signals(&opts)?;
     opts.on_stall = Some(end_on_stall(&a.run));
+    let rest: f64 = r.from.queue[r.from.next.min(r.from.queue.len())..]
+        .iter()
+        .map(|l| l.duration)
+        .sum();
+    opts.bytes_per_s = super::run::disk_check(&m, rest, &folder);
     let (mut sim, mut wall) = (SimClock::default(), wall);
     let inner: &mut dyn Clock = if on_wall { &mut wall } else { &mut sim };
     let mut clock = Offset { inner, offset: t0 };

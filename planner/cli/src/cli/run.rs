@@ -86,6 +86,33 @@ pub fn utc_now() -> (String, String) {
     )
 }
 
+/// What the mission records a second (its recording at the mission's image rate and its
+/// record files), after a warning when the disk of `folder` holds less than `seconds` of it.
+/// Short of space the run still goes: what fits is kept, and the run stops safely when the
+/// disk is full.
+pub(crate) fn disk_check(
+    m: &planner_mission::model::Mission,
+    seconds: f64,
+    folder: &RunFolder,
+) -> f64 {
+    use planner_telemetry::recording::{RECORD_BYTES_PER_TICK, estimated_bytes};
+    let hz = m.control.rate_hz;
+    let per_s =
+        estimated_bytes(1.0, hz, m.recording.depth_image_every) + RECORD_BYTES_PER_TICK * hz;
+    let need = per_s * seconds;
+    if let Some(free) = folder.free_bytes()
+        && (free as f64) < need
+    {
+        eprintln!(
+            "warning: {:.0} MB free on the disk of {}, less than the about {:.0} MB this mission records; the run stops safely, its records kept, when the disk is full",
+            free as f64 / 1e6,
+            folder.dir().display(),
+            need / 1e6
+        );
+    }
+    per_s
+}
+
 pub fn run(a: Args) -> Result<ExitCode> {
     let mut m = planner_mission::load(&a.mission)?;
     if let Some(r) = &a.record {
@@ -257,26 +284,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         &mut sim_clock
     };
     opts.on_stall = Some(end_on_stall(&dir));
-    // The disk must hold the mission: its recording at the mission's image rate and its
-    // record files. Short of it the run still goes (what fits is kept, and the run stops
-    // safely when the disk is full), but it says so first.
-    {
-        use planner_telemetry::recording::{RECORD_BYTES_PER_TICK, estimated_bytes};
-        let hz = m.control.rate_hz;
-        opts.bytes_per_s =
-            estimated_bytes(1.0, hz, m.recording.depth_image_every) + RECORD_BYTES_PER_TICK * hz;
-        let need = opts.bytes_per_s * plan.totals.duration;
-        if let Some(free) = folder.free_bytes()
-            && (free as f64) < need
-        {
-            eprintln!(
-                "warning: {:.0} MB free on the disk of {}, less than the about {:.0} MB this mission records; the run stops safely, its records kept, when the disk is full",
-                free as f64 / 1e6,
-                dir.display(),
-                need / 1e6
-            );
-        }
-    }
+    opts.bytes_per_s = disk_check(&m, plan.totals.duration, &folder);
     let result = planner_exec::run(&plan, &mut b, &mut rec, clock, &opts, &mut progress);
     bar.finish_and_clear();
     // What cannot be written now (a full disk, the folder gone) is named, and the rest still
