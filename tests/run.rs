@@ -733,7 +733,7 @@ impl planner_sdk::Probe for Listening {
     }
     fn gauge(&mut self) -> Result<planner_sdk::GaugeReading, planner_sdk::PluginError> {
         self.0.0.lock().unwrap().push("gauge");
-        Ok(planner_sdk::GaugeReading { thickness: 0.012 })
+        Ok(planner_sdk::GaugeReading::single(0.012))
     }
 }
 

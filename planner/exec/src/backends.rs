@@ -97,7 +97,14 @@ pub fn needs_real_time(m: &Mission) -> bool {
             .and_then(|v| v.as_str())
             .is_some_and(|i| i != "sim");
     let camera = matches!(&m.localization.source, SourceSpec::Realsense(c) if c.file.is_none());
-    can || camera
+    let gauge = m.probe.plugin.plugin == planner_cygnus::NAME
+        && m.probe
+            .plugin
+            .config
+            .get("port")
+            .and_then(|v| v.as_str())
+            .is_some_and(|p| p != "sim");
+    can || camera || gauge
 }
 
 /// The simulated world a mission describes.
@@ -186,6 +193,28 @@ impl planner_scorpion2_can::Plant for WorldPlant {
 
     fn wheel_turns(&self) -> (f64, f64) {
         planner_sim::lock(&self.0).wheel_turns()
+    }
+}
+
+/// The simulated plate under the probe, for an instrument's own simulator.
+struct WorldSpecimen(SharedWorld);
+
+impl planner_sdk::Specimen for WorldSpecimen {
+    fn time(&self) -> f64 {
+        planner_sim::lock(&self.0).time()
+    }
+
+    fn gauge(&mut self) -> planner_sdk::GaugeReading {
+        planner_sim::lock(&self.0).gauge()
+    }
+
+    fn sample(&mut self) -> planner_sdk::ScanSample {
+        planner_sim::lock(&self.0).scan_sample()
+    }
+
+    fn thickness(&self) -> f64 {
+        let w = planner_sim::lock(&self.0);
+        w.thickness_at(w.probe_point())
     }
 }
 
@@ -320,6 +349,15 @@ pub fn build_trusting(m: &Mission, trust: Trust) -> Result<Backends, BackendErro
         move || -> Result<Box<dyn Probe>, BackendError> {
             Ok(match mm.probe.plugin.plugin.as_str() {
                 registry::SIM_PROBE => Box::new(SimProbe::new(world)),
+                planner_cygnus::NAME => Box::new(
+                    planner_cygnus::open(
+                        &mm.probe.plugin.config.to_string(),
+                        mm.plate.material.longitudinal_velocity(),
+                        mm.plate.thickness,
+                        Some(Box::new(WorldSpecimen(world))),
+                    )
+                    .map_err(|e| opened("probe", planner_cygnus::NAME, e))?,
+                ),
                 other => Box::new(library(
                     &mm,
                     trust,
@@ -375,6 +413,9 @@ mod tests {
                 ),
                 PluginKind::Drive if b.name == planner_scorpion2_can::NAME => {
                     ("scorpion2-cia402.yaml", Box::new(|t| t))
+                }
+                PluginKind::Probe if b.name == planner_cygnus::NAME => {
+                    ("cygnus-gauges.yaml", Box::new(|t| t))
                 }
                 PluginKind::Drive => (
                     "receipt-2x1-steel.yaml",

@@ -981,6 +981,24 @@ impl Runner<'_> {
             .probe
             .call("start", LIFECYCLE_DEADLINE, |p| p.start());
         answered(got).map_err(|f| self.failed(Part::Probe, f, None))?;
+        // A spot gauge cannot take the plan's line scans: say so before anything moves.
+        let scans = self
+            .b
+            .probe
+            .call("scans", LIFECYCLE_DEADLINE, |p| Ok(p.scans()));
+        if !answered(scans).map_err(|f| self.failed(Part::Probe, f, None))?
+            && let Some(leg) = self.plan.legs.iter().find(|l| l.probe_on)
+        {
+            return Err(self.halt(
+                StopKind::PluginFault,
+                format!(
+                    "the probe {} takes no line scans, and the plan scans lines (leg {} first): use a scanning probe, or a pattern of gauges only",
+                    self.b.probe.name(),
+                    leg.number
+                ),
+                None,
+            ));
+        }
         let got = self
             .b
             .drive
@@ -1030,7 +1048,14 @@ impl Runner<'_> {
     fn take_gauge(&mut self, leg: &PlannedLeg, index: usize) -> Result<(), Halt> {
         let n = leg.number;
         let got = self.b.probe.call("gauge", self.within(), |p| p.gauge());
-        let reading = answered(got).map_err(|f| self.failed(Part::Probe, f, Some(n)))?;
+        // A dwell without a reading the run may claim is recorded as such; the run goes on.
+        let (reading, rejected) = match got {
+            Ok(Err(PluginError::Rejected(why))) => (None, Some(why)),
+            other => (
+                Some(answered(other).map_err(|f| self.failed(Part::Probe, f, Some(n)))?),
+                None,
+            ),
+        };
         let g = &leg.gauges[index];
         let at = self.probe_point(&self.pose);
         let true_at = self.truth.as_ref().map(|t| t.probe_at());
@@ -1040,24 +1065,37 @@ impl Runner<'_> {
             id: id.clone(),
             x_mm: Fixed::new(at.x * 1e3),
             y_mm: Fixed::new(at.y * 1e3),
-            thickness_mm: Fixed::new(reading.thickness * 1e3),
+            thickness_mm: reading.map(|r| Fixed::new(r.thickness * 1e3)),
             time_s: Fixed::new(self.t),
             leg: n,
             planned_x_mm: Fixed::new(planned.x * 1e3),
             planned_y_mm: Fixed::new(planned.y * 1e3),
             true_x_mm: true_at.map(|p| Fixed::new(p.x * 1e3)),
             true_y_mm: true_at.map(|p| Fixed::new(p.y * 1e3)),
+            readings: reading.map(|r| r.readings),
+            spread_mm: reading.map(|r| Fixed::new(r.spread * 1e3)),
+            echoes: reading.and_then(|r| r.echoes),
+            rejected: rejected.clone(),
         };
         self.record(|r| r.gauge(row))?;
         let event = Event::Gauge {
             time_s: to(self.t, 3),
             gauge: g.gauge + 1,
             leg: n,
-            thickness_mm: Some(to(reading.thickness * 1e3, 3)),
+            thickness_mm: reading.map(|r| to(r.thickness * 1e3, 3)),
             row: self.rec.rows().gauges,
         };
         self.record(|r| r.journal(event))?;
         let t = self.t;
+        let Some(reading) = reading else {
+            let why = rejected.unwrap_or_default();
+            let _ = self.rec.log(
+                t,
+                Level::Warning,
+                &format!("gauge {id} not measured: {why}"),
+            );
+            return Ok(());
+        };
         self.rec
             .notify(|o| o.gauge(t, &id, (at.x, at.y), reading.thickness));
         self.result_gauges.push(GaugeTaken {
@@ -1167,6 +1205,11 @@ impl Runner<'_> {
                 && dir * (along(&self.pose) - leg.gauges[next_gauge].along) >= 0.0
             {
                 dwell = Some(self.t + m.probe.gauge_dwell.max(self.dt));
+                let got = self
+                    .b
+                    .probe
+                    .call("start_gauge", self.within(), |p| p.start_gauge());
+                answered(got).map_err(|f| self.failed(Part::Probe, f, Some(n)))?;
             }
             let standing = dwell.is_some();
             let moving = !(stopping || done || settling || standing);
@@ -1305,6 +1348,13 @@ impl Runner<'_> {
     /// it leaves, stops or the leg ends), and sampled every tick it is.
     fn probe_along(&mut self, leg: &PlannedLeg, moving: bool, stopping: bool) -> Result<(), Halt> {
         let n = leg.number;
+        // A streaming instrument is drained, and a silent one noticed, every tick.
+        let got = self.b.probe.call("poll", self.within(), |p| p.poll());
+        if let Err(f) = answered(got)
+            && !stopping
+        {
+            return Err(self.failed(Part::Probe, f, Some(n)));
+        }
         let probe_at = self.probe_point(&self.pose);
         let probe_along = if leg.travel.along_x() {
             probe_at.x

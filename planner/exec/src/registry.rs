@@ -70,6 +70,12 @@ pub const BUILTINS: &[Builtin] = &[
         docs: "The simulator's ultrasonic probe: spot thickness and line-scan indications over the world's flaws.",
         schema: no_settings,
     },
+    Builtin {
+        name: planner_cygnus::NAME,
+        kind: PluginKind::Probe,
+        docs: "A Cygnus ROV / Mark 2+ thickness gauge on its RS-422 serial stream (a USB-RS-422 adapter's tty): spot gauges only, each the median of the readings during the dwell (scaled from 6400 m/s to the plate's material), rejected when too few are valid or they scatter; a silent line stops the run. port: sim for a simulated gauge on a pseudo-terminal.",
+        schema: schema_of::<planner_cygnus::Config>,
+    },
 ];
 
 /// The built-in of `kind` called `name`.

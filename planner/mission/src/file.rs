@@ -327,6 +327,9 @@ pub enum Preset {
     AstmA435Longitudinal,
     /// EN 10160: edge zones on every edge plus body lines at a required spacing.
     En10160,
+    /// Spot thickness gauges only, on the `gauges:` grid (required): a thickness survey with
+    /// a gauge that takes no line scans. It scans nothing, so no scanning standard is met.
+    GaugeSurvey,
 }
 
 impl Preset {
@@ -338,6 +341,7 @@ impl Preset {
             Preset::AstmA435Transverse => "astm-a435-transverse",
             Preset::AstmA435Longitudinal => "astm-a435-longitudinal",
             Preset::En10160 => "en10160",
+            Preset::GaugeSurvey => "gauge-survey",
         }
     }
 }

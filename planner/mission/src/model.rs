@@ -223,6 +223,8 @@ pub enum Pattern {
         /// Direction of the body lines.
         body_direction: BodyDirection,
     },
+    /// Gauges only: the pattern's gauge grid, no lines.
+    GaugeSurvey,
 }
 
 impl Pattern {
@@ -234,6 +236,7 @@ impl Pattern {
             Pattern::AstmA435Transverse { .. } => Preset::AstmA435Transverse,
             Pattern::AstmA435Longitudinal { .. } => Preset::AstmA435Longitudinal,
             Pattern::En10160 { .. } => Preset::En10160,
+            Pattern::GaugeSurvey => Preset::GaugeSurvey,
         }
     }
 }

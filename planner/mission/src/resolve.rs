@@ -936,6 +936,7 @@ fn pattern(f: &PatternFile, plate: &Plate, probe: &Probe, c: &mut Checker<'_>) -
         Preset::AstmA435Grid => ASTM_GRID_PARAMS,
         Preset::AstmA435Transverse | Preset::AstmA435Longitudinal => ASTM_PATH_PARAMS,
         Preset::En10160 => EN_PARAMS,
+        Preset::GaugeSurvey => &[],
     };
     for (name, present) in given {
         if present && !own.contains(&name) {
@@ -945,7 +946,11 @@ fn pattern(f: &PatternFile, plate: &Plate, probe: &Probe, c: &mut Checker<'_>) -
                 format!(
                     "is not a parameter of {} (its parameters: {})",
                     f.preset.name(),
-                    own.join(", ")
+                    if own.is_empty() {
+                        "none of its own".to_string()
+                    } else {
+                        own.join(", ")
+                    }
                 ),
             );
         }
@@ -1034,6 +1039,16 @@ fn pattern(f: &PatternFile, plate: &Plate, probe: &Probe, c: &mut Checker<'_>) -
                 },
             };
             (pattern, 0.05)
+        }
+        Preset::GaugeSurvey => {
+            if f.gauges.is_none() {
+                c.fail(
+                    "pattern.gauges",
+                    None,
+                    "is required for gauge-survey: the grid of spot gauges to take (spacing_mm or counts)",
+                );
+            }
+            (Pattern::GaugeSurvey, 0.05)
         }
         Preset::En10160 => {
             let zone_default = planner_standards::scanning::en10160_edge_zone_mm(t_mm);

@@ -12,7 +12,7 @@ pub fn standard_scope(pattern: &Pattern) -> Option<Scope> {
         AstmStandard::A578 => scope::A578,
     };
     match pattern {
-        Pattern::ReceiptGrid { .. } => None,
+        Pattern::ReceiptGrid { .. } | Pattern::GaugeSurvey => None,
         Pattern::AstmA435Grid { standard, .. }
         | Pattern::AstmA435Transverse { standard, .. }
         | Pattern::AstmA435Longitudinal { standard, .. } => Some(astm(*standard)),

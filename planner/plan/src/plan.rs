@@ -590,20 +590,20 @@ fn strip(axis: Axis, position: Real, a: Real, b: Real, half: Real) -> Rect {
 
 fn totals(legs: &[PlannedLeg]) -> Totals {
     let count = |k| legs.iter().filter(|l| l.kind == k).count();
+    // An empty sum of floats is -0.0; a plan without scans has scanned 0 m.
+    let sum = |i: &mut dyn Iterator<Item = Real>| i.fold(0.0, |a, b| a + b);
     Totals {
         scan_legs: count(LegKind::Scan),
         gauge_legs: count(LegKind::Gauge),
         transit_legs: count(LegKind::Transit),
-        scan_length: legs
+        scan_length: sum(&mut legs
             .iter()
             .filter(|l| l.kind == LegKind::Scan)
-            .map(|l| l.length())
-            .sum(),
-        transit_length: legs
+            .map(|l| l.length())),
+        transit_length: sum(&mut legs
             .iter()
             .filter(|l| l.kind != LegKind::Scan)
-            .map(|l| l.length())
-            .sum(),
+            .map(|l| l.length())),
         turns: legs.iter().filter(|l| l.turn_before_deg != 0.0).count(),
         gauges: legs.iter().map(|l| l.gauges.len()).sum(),
         duration: legs.iter().map(|l| l.duration).sum(),

@@ -557,13 +557,17 @@ mod tests {
             id: id.into(),
             x_mm: zero,
             y_mm: zero,
-            thickness_mm: crate::Fixed::new(12.0),
+            thickness_mm: Some(crate::Fixed::new(12.0)),
             time_s: crate::Fixed::new(1.0),
             leg: 1,
             planned_x_mm: zero,
             planned_y_mm: zero,
             true_x_mm: None,
             true_y_mm: None,
+            readings: Some(1),
+            spread_mm: Some(crate::Fixed::new(0.0)),
+            echoes: None,
+            rejected: None,
         };
         for id in ["G1", "G2", "G2", "G3"] {
             w.row(&row(id)).unwrap();

@@ -61,8 +61,8 @@ pub struct GaugeRow {
     pub x_mm: Fixed<1>,
     /// See `x_mm`.
     pub y_mm: Fixed<1>,
-    /// The reading, mm.
-    pub thickness_mm: Fixed<3>,
+    /// The reading, mm; empty when the dwell gave none the run may claim (`rejected` says why).
+    pub thickness_mm: Option<Fixed<3>>,
     /// Run time, s.
     pub time_s: Fixed<2>,
     /// Leg number.
@@ -75,6 +75,14 @@ pub struct GaugeRow {
     pub true_x_mm: Option<Fixed<1>>,
     /// See `true_x_mm`.
     pub true_y_mm: Option<Fixed<1>>,
+    /// How many of the instrument's readings the value stands for (its median over the dwell).
+    pub readings: Option<u32>,
+    /// Largest less smallest of those readings, mm.
+    pub spread_mm: Option<Fixed<3>>,
+    /// Back-wall echoes the instrument counted, when it says.
+    pub echoes: Option<u8>,
+    /// Why the dwell gave no reading the run may claim.
+    pub rejected: Option<String>,
 }
 
 /// A row of `scans.csv`: one line-scan sample.
@@ -122,7 +130,8 @@ mod tests {
         );
         assert_eq!(
             columns::<GaugeRow>().join(","),
-            "id,x_mm,y_mm,thickness_mm,time_s,leg,planned_x_mm,planned_y_mm,true_x_mm,true_y_mm"
+            "id,x_mm,y_mm,thickness_mm,time_s,leg,planned_x_mm,planned_y_mm,true_x_mm,true_y_mm,\
+             readings,spread_mm,echoes,rejected"
         );
         assert_eq!(
             columns::<ScanRow>().join(","),
@@ -224,9 +233,9 @@ mod tests {
         let path = scratch("gauges.csv");
         std::fs::write(
             &path,
-            "id,x_mm,y_mm,thickness_mm,time_s,leg,planned_x_mm,planned_y_mm,true_x_mm,true_y_mm\n\
-             G1,1.0,2.0,12.0,3.0,1,1.0,2.0,,\n\
-             G2,1.0,2.0,twelve,3.0,1,1.0,2.0,,\n",
+            "id,x_mm,y_mm,thickness_mm,time_s,leg,planned_x_mm,planned_y_mm,true_x_mm,true_y_mm,readings,spread_mm,echoes,rejected\n\
+             G1,1.0,2.0,12.0,3.0,1,1.0,2.0,,,1,0.0,,\n\
+             G2,1.0,2.0,twelve,3.0,1,1.0,2.0,,,1,0.0,,\n",
         )
         .unwrap();
         let e = read_rows::<GaugeRow>(&path).unwrap_err().to_string();

@@ -156,7 +156,10 @@ pub fn summary(
         .filter(|(_, t)| t.meas_edge_mm.is_some())
         .count();
     let refused = track.iter().filter(|(_, t)| t.refused.is_some()).count();
-    let th: Vec<f64> = gauges.iter().map(|(_, g)| g.thickness_mm.get()).collect();
+    let th: Vec<f64> = gauges
+        .iter()
+        .filter_map(|(_, g)| g.thickness_mm.map(|t| t.get()))
+        .collect();
     let r3 = |v: f64| (v * 1000.0).round() / 1000.0;
     let run_time_s = track.last().map_or(0.0, |(_, t)| t.time_s.get());
     let m = &plan.mission;

@@ -154,11 +154,12 @@ impl RunView {
         // The path is all that was driven; what was measured, less a resumption's superseded
         // first pass of a leg.
         for (_, g) in current_rows::<GaugeRow>(folder, RunFile::Gauges)? {
+            let Some(t) = g.thickness_mm else { continue };
             v.gauges.push(GaugeView {
                 id: g.id.clone(),
                 planned: p(g.planned_x_mm.get(), g.planned_y_mm.get()),
                 at: p(g.x_mm.get(), g.y_mm.get()),
-                thickness: g.thickness_mm.get() / 1e3,
+                thickness: t.get() / 1e3,
                 time_s: g.time_s.get(),
             });
         }

@@ -345,6 +345,31 @@ impl Evaluation {
         self.dispositions.iter().filter(|d| **d == "reject").count()
     }
 
+    /// Marks gauges whose dwell gave no reading the run may claim (`(id, why)`): the plate's
+    /// thickness there was not measured, so it is not said to meet the requirement.
+    pub fn gauges_not_measured(&mut self, missing: &[(&str, &str)]) {
+        if missing.is_empty() {
+            return;
+        }
+        let v = &mut self.verdict;
+        for (id, why) in missing {
+            v.reasons
+                .push(format!("gauge {id} was not measured ({why})"));
+        }
+        if v.status == Status::Meets {
+            v.status = Status::NotEvaluated;
+        }
+        let met = match &self.en10160 {
+            Some(r) => format!(
+                " (highest classes met: body {}, edge {})",
+                r.body_class.unwrap_or("below S0"),
+                r.edge_class.unwrap_or("below E0")
+            ),
+            None => String::new(),
+        };
+        self.verdict.text = self.words(&met);
+    }
+
     /// Marks the evaluation of a run that stopped before its end: a plate is never accepted on
     /// a partial scan, whatever the part scanned shows; an indication found that fails still
     /// fails it.
@@ -567,9 +592,16 @@ pub fn evaluate_rows(
     gauges: &[planner_records::rows::GaugeRow],
 ) -> Result<(Evaluation, Vec<Reading>), run_folder::RecordError> {
     let samples = run_folder::samples_of(scans, folder)?;
-    let gauges: Vec<Reading> = gauges.iter().map(run_folder::reading).collect();
+    let readings: Vec<Reading> = gauges.iter().filter_map(run_folder::reading).collect();
     let spacing = plan.mission.control.sample_spacing();
-    Ok((evaluate(plan, criteria, &samples, spacing, &gauges), gauges))
+    let mut e = evaluate(plan, criteria, &samples, spacing, &readings);
+    let missing: Vec<(&str, &str)> = gauges
+        .iter()
+        .filter(|g| g.thickness_mm.is_none())
+        .map(|g| (g.id.as_str(), g.rejected.as_deref().unwrap_or("no reading")))
+        .collect();
+    e.gauges_not_measured(&missing);
+    Ok((e, readings))
 }
 
 /// Writes the evaluation's files into a run folder (or a revision's): `evaluation.json`,

@@ -34,14 +34,14 @@ pub fn sample(r: &ScanRow, path: &std::path::Path, line: u64) -> Result<Sample, 
     })
 }
 
-/// A gauge row as a reading, in metres.
-pub fn reading(r: &GaugeRow) -> Reading {
-    Reading {
+/// A gauge row as a reading, in metres; none when the dwell gave no reading.
+pub fn reading(r: &GaugeRow) -> Option<Reading> {
+    Some(Reading {
         id: r.id.clone(),
         x: r.x_mm.get() / 1e3,
         y: r.y_mm.get() / 1e3,
-        thickness: r.thickness_mm.get() / 1e3,
-    }
+        thickness: r.thickness_mm?.get() / 1e3,
+    })
 }
 
 /// The samples of a run's `scans.csv` rows, held by the run or read back from its folder.

@@ -305,9 +305,7 @@ pub fn read(bytes: &[u8]) -> Result<Recorded, ReplayError> {
             }
             "/probe/gauge" => {
                 let v = json().unwrap_or_default();
-                r.gauges.push(GaugeReading {
-                    thickness: f(&v, "thickness_m")?,
-                });
+                r.gauges.push(GaugeReading::single(f(&v, "thickness_m")?));
             }
             "/mission/leg" => {
                 let v = json().unwrap_or_default();

@@ -600,7 +600,7 @@ impl Probe for LibProbe {
         // SAFETY: the ABI's probe contract.
         let s = unsafe { (self.vt().gauge)(self.i.this, &mut t, &mut err) };
         self.i.lib.status(s, err)?;
-        Ok(GaugeReading { thickness: t })
+        Ok(GaugeReading::single(t))
     }
 }
 

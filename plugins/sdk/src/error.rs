@@ -18,4 +18,9 @@ pub enum PluginError {
     /// The hardware or its link reported a fault.
     #[error("fault: {0}")]
     Fault(String),
+    /// The instrument works, but this measurement is not one the run may claim (too few
+    /// readings, readings that scatter, a value out of range): recorded as not measured, with
+    /// the reason, and the run goes on.
+    #[error("rejected: {0}")]
+    Rejected(String),
 }

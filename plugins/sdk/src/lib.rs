@@ -73,5 +73,5 @@ pub use frames::{EdgeSide, PlateEdge, Travel};
 pub use leg::{Guidance, LegDescription, LegKind, StopCondition};
 pub use localization::{LocalizationContext, Localizer};
 pub use pose::Pose2;
-pub use probe::{GaugeReading, Indication, Probe, ScanSample};
+pub use probe::{GaugeReading, Indication, Probe, ScanSample, Specimen};
 pub use source::FrameSource;

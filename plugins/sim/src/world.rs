@@ -224,6 +224,11 @@ impl World {
         self.pose
     }
 
+    /// Mission time, s: the sum of the drive's steps.
+    pub fn time(&self) -> Real {
+        self.time
+    }
+
     /// The stream's intrinsics.
     pub fn intrinsics(&self) -> Intrinsics {
         self.cfg.intrinsics
@@ -344,9 +349,7 @@ impl World {
         {
             t = d.depth;
         }
-        GaugeReading {
-            thickness: t + self.rng.normal() * 0.00002,
-        }
+        GaugeReading::single(t + self.rng.normal() * 0.00002)
     }
 
     /// One line-scan sample at the probe: each flaw returns its reflectivity times the share of

@@ -134,6 +134,7 @@ pub fn lay_out(m: &Mission) -> Layout {
             *body_direction,
             2.0 * half_probe,
         ),
+        Pattern::GaugeSurvey => {}
     }
     if let Some(grid) = &m.pattern.gauges {
         gauge_points.extend(gauges::grid(grid, l, w));
