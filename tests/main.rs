@@ -8,6 +8,7 @@ mod common;
 mod acceptance;
 mod can_drive;
 mod eval;
+mod instruments;
 mod invalid_missions;
 mod journal;
 mod localize;
