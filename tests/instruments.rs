@@ -132,3 +132,60 @@ fn a_mission_that_scans_lines_is_refused_with_a_spot_gauge_before_moving() {
     let track = std::fs::read_to_string(out.join("track.csv")).unwrap();
     assert_eq!(track.lines().count(), 1, "nothing driven: {track}");
 }
+
+/// `planner probe check` opens the gauge alone, says what its packets say, takes readings
+/// over the dwell at the wall clock's pace, and moves nothing; a missing device is named.
+#[test]
+fn probe_check_reports_the_gauge_and_takes_readings() {
+    let m = root().join("missions/cygnus-gauges.yaml");
+    let o = crate::common::planner(&[
+        "probe",
+        "check",
+        m.to_str().unwrap(),
+        "--readings",
+        "2",
+        "--dwell",
+        "1.6",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["probe"], "cygnus");
+    assert!(
+        v["describe"]["device"]
+            .as_str()
+            .unwrap()
+            .starts_with("/dev/pts/"),
+        "{v}"
+    );
+    assert!(
+        v["describe"]["gauge"]
+            .as_str()
+            .unwrap()
+            .contains("Mark 2+, high resolution, mm"),
+        "{v}"
+    );
+    let g = v["gauges"].as_array().unwrap();
+    assert_eq!(g.len(), 2);
+    for r in g {
+        assert!(
+            (r["thickness_mm"].as_f64().unwrap() - 12.0).abs() < 0.1,
+            "{r}"
+        );
+        assert!(r["readings"].as_u64().unwrap() >= 6, "{r}");
+    }
+    assert_eq!(
+        v["scans"].as_array().unwrap().len(),
+        0,
+        "a gauge takes no line scans"
+    );
+
+    let text = cygnus_mission().replace("    port: sim\n", "    port: /dev/ttyNOPE7\n");
+    let m = mission_file("instruments", "no-port", &text);
+    let o = crate::common::planner(&["probe", "check", m.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("/dev/ttyNOPE7"),
+        "{err}"
+    );
+}

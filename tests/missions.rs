@@ -37,6 +37,7 @@ const GOOD: &[&str] = &[
     "missions/receipt-2x1-steel.yaml",
     "missions/astm-a435-6x2-grid.yaml",
     "missions/en10160-12x3.yaml",
+    "missions/cygnus-gauges.yaml",
 ];
 
 #[test]
@@ -59,7 +60,9 @@ fn feasible_examples_plan_with_exit_zero_and_meet_their_coverage() {
         assert_eq!(v["format"], "planner-plan/1");
         assert_eq!(v["feasible"], true, "{m}: {}", v["problems"]);
         let cov = v["coverage"]["plate_percent"].as_f64().unwrap();
-        assert!(cov > 0.0 && cov <= 100.0);
+        // A gauge survey scans nothing.
+        let scans = !m.contains("cygnus-gauges");
+        assert!((cov > 0.0 || !scans) && cov <= 100.0, "{m}: {cov}");
         if let Some(min) = v["coverage"]["min_required_percent"].as_f64() {
             assert!(cov >= min, "{m}: {cov} < {min}");
         }

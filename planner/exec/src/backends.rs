@@ -196,12 +196,16 @@ impl planner_scorpion2_can::Plant for WorldPlant {
     }
 }
 
-/// The simulated plate under the probe, for an instrument's own simulator.
-struct WorldSpecimen(SharedWorld);
+/// The simulated plate under the probe, for an instrument's own simulator: its time is the
+/// mission's, or the wall's for a check where nothing drives the world on.
+struct WorldSpecimen(SharedWorld, Option<std::time::Instant>);
 
 impl planner_sdk::Specimen for WorldSpecimen {
     fn time(&self) -> f64 {
-        planner_sim::lock(&self.0).time()
+        match self.1 {
+            Some(t) => t.elapsed().as_secs_f64(),
+            None => planner_sim::lock(&self.0).time(),
+        }
     }
 
     fn gauge(&mut self) -> planner_sdk::GaugeReading {
@@ -252,6 +256,44 @@ fn spawn<T: ?Sized + 'static>(
             reason: other.to_string(),
         },
     })
+}
+
+/// The mission's probe; an instrument's simulator counts time from `wall` when given (a check
+/// on the bench), else the world's.
+fn make_probe(
+    mm: &Mission,
+    world: SharedWorld,
+    trust: Trust,
+    wall: Option<std::time::Instant>,
+) -> Result<Box<dyn Probe>, BackendError> {
+    Ok(match mm.probe.plugin.plugin.as_str() {
+        registry::SIM_PROBE => Box::new(SimProbe::new(world)),
+        planner_cygnus::NAME => Box::new(
+            planner_cygnus::open(
+                &mm.probe.plugin.config.to_string(),
+                mm.plate.material.longitudinal_velocity(),
+                mm.plate.thickness,
+                Some(Box::new(WorldSpecimen(world, wall))),
+            )
+            .map_err(|e| opened("probe", planner_cygnus::NAME, e))?,
+        ),
+        other => Box::new(library(
+            mm,
+            trust,
+            "probe",
+            other,
+            &registry::names(PluginKind::Probe),
+            &mm.probe.plugin.config,
+            LibProbe::new,
+        )?),
+    })
+}
+
+/// The mission's probe alone, for `planner probe check`: nothing else is built, nothing moves,
+/// and a simulated instrument streams at the wall clock's pace.
+pub fn probe_for_check(m: &Mission, trust: Trust) -> Result<Box<dyn Probe>, BackendError> {
+    let world = planner_sim::shared(world(m));
+    make_probe(m, world, trust, Some(std::time::Instant::now()))
 }
 
 /// Sets up the mission's back ends, each created on the thread it will run on, loading plugin
@@ -346,29 +388,7 @@ pub fn build_trusting(m: &Mission, trust: Trust) -> Result<Backends, BackendErro
     let (mm, world) = (mission.clone(), shared.clone());
     let probe = spawn(
         "probe",
-        move || -> Result<Box<dyn Probe>, BackendError> {
-            Ok(match mm.probe.plugin.plugin.as_str() {
-                registry::SIM_PROBE => Box::new(SimProbe::new(world)),
-                planner_cygnus::NAME => Box::new(
-                    planner_cygnus::open(
-                        &mm.probe.plugin.config.to_string(),
-                        mm.plate.material.longitudinal_velocity(),
-                        mm.plate.thickness,
-                        Some(Box::new(WorldSpecimen(world))),
-                    )
-                    .map_err(|e| opened("probe", planner_cygnus::NAME, e))?,
-                ),
-                other => Box::new(library(
-                    &mm,
-                    trust,
-                    "probe",
-                    other,
-                    &registry::names(PluginKind::Probe),
-                    &mm.probe.plugin.config,
-                    LibProbe::new,
-                )?),
-            })
-        },
+        move || make_probe(&mm, world, trust, None),
         |b| b.name(),
     )?;
     Ok(Backends {
@@ -473,6 +493,12 @@ mod tests {
             "scorpion2-cia402.yaml",
         );
         assert!(needs_real_time(&on_can0));
+        assert!(!needs_real_time(&mission(|t| t, "cygnus-gauges.yaml")));
+        let on_tty = mission(
+            |t| t.replace("port: sim", "port: /dev/ttyUSB0"),
+            "cygnus-gauges.yaml",
+        );
+        assert!(needs_real_time(&on_tty));
         let camera =
             |t: String| t.replace("localization:\n", "localization:\n  source: realsense\n");
         let live = mission(camera, "receipt-2x1-steel.yaml");

@@ -280,6 +280,39 @@ impl Probe for Cygnus {
         self.pump()
     }
 
+    fn describe(&mut self) -> Vec<(String, String)> {
+        let c = &self.counts;
+        let mut d = vec![
+            ("device".to_string(), self.device.clone()),
+            (
+                "gauge".to_string(),
+                self.last
+                    .map_or("no packet yet".into(), |p| Cygnus::status_words(p.status())),
+            ),
+            (
+                "line".to_string(),
+                format!(
+                    "{} packets ({} readings, {} without), {} bytes skipped as noise",
+                    c.packets, c.readings, c.no_readings, c.skipped
+                ),
+            ),
+            (
+                "velocity".to_string(),
+                format!(
+                    "{:.0} m/s (readings scaled from the gauge's 6400 m/s)",
+                    self.velocity
+                ),
+            ),
+        ];
+        if let Some(mm) = self.last.and_then(|p| p.displayed_mm()) {
+            d.push(("displayed".into(), format!("{mm:.3} mm at 6400 m/s")));
+        }
+        if let Some(f) = &self.fault {
+            d.push(("fault".into(), f.clone()));
+        }
+        d
+    }
+
     fn poll(&mut self) -> Result<(), PluginError> {
         self.pump()
     }

@@ -84,6 +84,11 @@ pub trait Probe {
     fn scans(&self) -> bool {
         true
     }
+    /// What the instrument says of itself (model, settings, its link's state), as labelled
+    /// values for `planner probe check`.
+    fn describe(&mut self) -> Vec<(String, String)> {
+        Vec::new()
+    }
     /// Gets ready before the run (power the pulser, open the instrument's link), as every back
     /// end is started in one place before anything moves.
     fn start(&mut self) -> Result<(), PluginError> {

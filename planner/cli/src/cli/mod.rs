@@ -8,6 +8,7 @@ mod localize;
 mod pdf;
 mod plan;
 mod plugins;
+mod probe;
 mod render;
 mod replay;
 mod report;
@@ -79,6 +80,9 @@ enum Command {
     Replay(replay::Args),
     /// Talk to the crawler's drives: `drive check` brings them up and reports them.
     Drive(drive::Args),
+    /// Talk to the mission's UT instrument: `probe check` opens it, reports it and takes a
+    /// few readings; nothing moves.
+    Probe(probe::Args),
     /// Write synthetic depth frames of the paper's static protocol, a camera file and the truth.
     Render(render::Args),
 }
@@ -116,6 +120,7 @@ pub fn main() -> ExitCode {
         Command::Resume(a) => resume::run(a),
         Command::Pdf(a) => pdf::run(a),
         Command::Drive(a) => drive::run(a),
+        Command::Probe(a) => probe::run(a),
         Command::Replay(a) => replay::run(a),
     };
     match result {
