@@ -726,10 +726,7 @@ impl planner_sdk::Probe for Listening {
     }
     fn sample(&mut self) -> Result<planner_sdk::ScanSample, planner_sdk::PluginError> {
         self.0.0.lock().unwrap().push("sample");
-        Ok(planner_sdk::ScanSample {
-            back_wall: 1.0,
-            indication: None,
-        })
+        Ok(planner_sdk::ScanSample::new(1.0, None))
     }
     fn gauge(&mut self) -> Result<planner_sdk::GaugeReading, planner_sdk::PluginError> {
         self.0.0.lock().unwrap().push("gauge");

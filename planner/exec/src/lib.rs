@@ -1457,6 +1457,8 @@ impl Runner<'_> {
             indication_amplitude_percent: s.indication.map(|i| Fixed::new(i.amplitude * 100.0)),
             true_x_mm: true_probe.map(|p| Fixed::new(p.x * 1e3)),
             true_y_mm: true_probe.map(|p| Fixed::new(p.y * 1e3)),
+            thickness_mm: s.thickness.map(|t| Fixed::new(t * 1e3)),
+            coupling_lost: s.coupling_lost,
         };
         self.record(|r| r.scan(row))?;
         let (t, line) = (self.t, leg.line.map_or(0, |l| l + 1));

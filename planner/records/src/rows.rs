@@ -76,12 +76,16 @@ pub struct GaugeRow {
     /// See `true_x_mm`.
     pub true_y_mm: Option<Fixed<1>>,
     /// How many of the instrument's readings the value stands for (its median over the dwell).
+    #[serde(default)]
     pub readings: Option<u32>,
     /// Largest less smallest of those readings, mm.
+    #[serde(default)]
     pub spread_mm: Option<Fixed<3>>,
     /// Back-wall echoes the instrument counted, when it says.
+    #[serde(default)]
     pub echoes: Option<u8>,
     /// Why the dwell gave no reading the run may claim.
+    #[serde(default)]
     pub rejected: Option<String>,
 }
 
@@ -108,6 +112,12 @@ pub struct ScanRow {
     pub true_x_mm: Option<Fixed<1>>,
     /// See `true_x_mm`.
     pub true_y_mm: Option<Fixed<1>>,
+    /// The plate's thickness from the back wall's echo time, mm, when the instrument times it.
+    #[serde(default)]
+    pub thickness_mm: Option<Fixed<3>>,
+    /// The probe had lost its coupling: no data here, the plate was not inspected.
+    #[serde(default)]
+    pub coupling_lost: bool,
 }
 
 #[cfg(test)]
@@ -136,8 +146,25 @@ mod tests {
         assert_eq!(
             columns::<ScanRow>().join(","),
             "time_s,leg,line,x_mm,y_mm,back_wall_percent,indication_depth_mm,\
-             indication_amplitude_percent,true_x_mm,true_y_mm"
+             indication_amplitude_percent,true_x_mm,true_y_mm,thickness_mm,coupling_lost"
         );
+    }
+
+    /// A run folder written before scans.csv and gauges.csv had their instrument columns
+    /// still reads: the columns it lacks are empty.
+    #[test]
+    fn rows_of_files_without_the_instrument_columns_read_as_empty() {
+        let path = scratch("old-scans.csv");
+        std::fs::write(
+            &path,
+            "time_s,leg,line,x_mm,y_mm,back_wall_percent,indication_depth_mm,indication_amplitude_percent,true_x_mm,true_y_mm\n\
+             1.25,3,1,251.0,500.0,100.0,,,,\n",
+        )
+        .unwrap();
+        let back: Vec<(u64, ScanRow)> = read_rows(&path).unwrap();
+        assert_eq!(back[0].1.thickness_mm, None);
+        assert!(!back[0].1.coupling_lost);
+        let _ = std::fs::remove_file(&path);
     }
 
     #[test]
@@ -155,6 +182,8 @@ mod tests {
                 indication_amplitude_percent: Some(Fixed::new(40.0)),
                 true_x_mm: None,
                 true_y_mm: None,
+                thickness_mm: Some(Fixed::new(12.0)),
+                coupling_lost: false,
             },
             ScanRow {
                 indication_depth_mm: None,
@@ -170,6 +199,8 @@ mod tests {
                     indication_amplitude_percent: None,
                     true_x_mm: Some(Fixed::new(251.2)),
                     true_y_mm: Some(Fixed::new(499.9)),
+                    thickness_mm: None,
+                    coupling_lost: true,
                 }
             },
         ];
@@ -180,8 +211,11 @@ mod tests {
         drop(w);
         let text = std::fs::read_to_string(&path).unwrap();
         let lines: Vec<&str> = text.lines().collect();
-        assert_eq!(lines[1], "1.23,3,1,250.0,500.0,97.5,6.10,40.0,,");
-        assert_eq!(lines[2], "1.25,3,1,251.0,500.0,100.0,,,251.2,499.9");
+        assert_eq!(
+            lines[1],
+            "1.23,3,1,250.0,500.0,97.5,6.10,40.0,,,12.000,false"
+        );
+        assert_eq!(lines[2], "1.25,3,1,251.0,500.0,100.0,,,251.2,499.9,,true");
         let back: Vec<(u64, ScanRow)> = read_rows(&path).unwrap();
         assert_eq!(back.iter().map(|r| r.0).collect::<Vec<_>>(), [2, 3]);
         assert_eq!(back[1].1, rows[1]);

@@ -47,9 +47,11 @@ pub fn reading(r: &GaugeRow) -> Option<Reading> {
 /// The samples of a run's `scans.csv` rows, held by the run or read back from its folder.
 pub fn samples_of(rows: &[ScanRow], folder: &RunFolder) -> Result<Vec<Sample>, RecordError> {
     let path = folder.path(RunFile::Scans);
-    // Rows follow the header, from line 2.
+    // Rows follow the header, from line 2. A sample taken with the coupling lost holds no
+    // data: the plate there was not inspected, so it neither covers nor sizes anything.
     rows.iter()
         .enumerate()
+        .filter(|(_, r)| !r.coupling_lost)
         .map(|(i, r)| sample(r, &path, i as u64 + 2))
         .collect()
 }

@@ -319,6 +319,8 @@ impl Recording {
                     ("back_wall_percent", "number"),
                     ("indication_depth_mm", "number?"),
                     ("indication_amplitude_percent", "number?"),
+                    ("thickness_mm", "number?"),
+                    ("coupling_lost", "boolean"),
                     ("sample", "object"),
                 ][..],
             ),
@@ -581,9 +583,13 @@ impl Telemetry for Recording {
                 "back_wall_percent": s.back_wall * 100.0,
                 "indication_depth_mm": s.indication.map(|i| i.depth * 1e3),
                 "indication_amplitude_percent": s.indication.map(|i| i.amplitude * 100.0),
+                "thickness_mm": s.thickness.map(|t| t * 1e3),
+                "coupling_lost": s.coupling_lost,
                 "sample": {
                     "back_wall": s.back_wall,
                     "indication": s.indication.map(|i| serde_json::json!({"depth": i.depth, "amplitude": i.amplitude})),
+                    "thickness": s.thickness,
+                    "coupling_lost": s.coupling_lost,
                 },
             }),
         );

@@ -301,6 +301,8 @@ pub fn read(bytes: &[u8]) -> Result<Recorded, ReplayError> {
                             amplitude: f(i, "amplitude")?,
                         }),
                     },
+                    thickness: s["thickness"].as_f64(),
+                    coupling_lost: s["coupling_lost"].as_bool().unwrap_or(false),
                 });
             }
             "/probe/gauge" => {

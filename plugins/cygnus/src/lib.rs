@@ -353,10 +353,7 @@ mod tests {
             GaugeReading::single(self.1)
         }
         fn sample(&mut self) -> ScanSample {
-            ScanSample {
-                back_wall: 1.0,
-                indication: None,
-            }
+            ScanSample::new(1.0, None)
         }
         fn thickness(&self) -> f64 {
             self.1

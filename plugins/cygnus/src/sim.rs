@@ -223,10 +223,7 @@ mod tests {
             planner_sdk::GaugeReading::single(0.012)
         }
         fn sample(&mut self) -> planner_sdk::ScanSample {
-            planner_sdk::ScanSample {
-                back_wall: 1.0,
-                indication: None,
-            }
+            planner_sdk::ScanSample::new(1.0, None)
         }
         fn thickness(&self) -> f64 {
             0.012

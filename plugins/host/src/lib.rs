@@ -586,13 +586,13 @@ impl Probe for LibProbe {
         // SAFETY: the ABI's probe contract.
         let s = unsafe { (self.vt().sample)(self.i.this, &mut out, &mut err) };
         self.i.lib.status(s, err)?;
-        Ok(ScanSample {
-            back_wall: out.back_wall,
-            indication: (out.has_indication != 0).then_some(Indication {
+        Ok(ScanSample::new(
+            out.back_wall,
+            (out.has_indication != 0).then_some(Indication {
                 depth: out.depth,
                 amplitude: out.amplitude,
             }),
-        })
+        ))
     }
     fn gauge(&mut self) -> Result<GaugeReading, PluginError> {
         let mut t = 0.0;

@@ -45,13 +45,28 @@ pub struct ScanSample {
     pub back_wall: Real,
     /// An indication, if any.
     pub indication: Option<Indication>,
+    /// The plate's thickness from the back wall's echo time, m, when the instrument times it.
+    pub thickness: Option<Real>,
+    /// The probe had lost its coupling: the sample holds no data, the plate there was not
+    /// inspected (not a loss of back wall to size).
+    pub coupling_lost: bool,
 }
 
 impl ScanSample {
+    /// A coupled sample: the back wall's amplitude and an indication, nothing timed.
+    pub fn new(back_wall: Real, indication: Option<Indication>) -> ScanSample {
+        ScanSample {
+            back_wall,
+            indication,
+            thickness: None,
+            coupling_lost: false,
+        }
+    }
+
     /// Whether the sample holds something to size: an echo, or a loss of the back wall of at
     /// least `complete_loss` (a fraction). What a run follows up is what its evaluation sizes.
     pub fn flagged(&self, complete_loss: Real) -> bool {
-        flagged(self.indication.is_some(), self.back_wall, complete_loss)
+        !self.coupling_lost && flagged(self.indication.is_some(), self.back_wall, complete_loss)
     }
 }
 

@@ -372,12 +372,16 @@ impl World {
         let at = self.probe_point();
         let noise = noise_at(self.cfg.seed, 1, at) * NOISE;
         let echo_noise = noise_at(self.cfg.seed, 2, at) * NOISE;
+        let back_wall = (back_wall.max(0.0) - noise.abs()).clamp(0.0, 1.0);
         ScanSample {
-            back_wall: (back_wall.max(0.0) - noise.abs()).clamp(0.0, 1.0),
-            indication: best
-                .map(|(depth, a)| (depth, (a + echo_noise).clamp(0.0, 1.0)))
-                .filter(|(_, a)| *a >= self.cfg.gate)
-                .map(|(depth, amplitude)| Indication { depth, amplitude }),
+            // The flaw detector times the back wall where its echo clears the gate.
+            thickness: (back_wall >= self.cfg.gate).then(|| self.thickness_at(at)),
+            ..ScanSample::new(
+                back_wall,
+                best.map(|(depth, a)| (depth, (a + echo_noise).clamp(0.0, 1.0)))
+                    .filter(|(_, a)| *a >= self.cfg.gate)
+                    .map(|(depth, amplitude)| Indication { depth, amplitude }),
+            )
         }
     }
 
