@@ -189,3 +189,180 @@ fn probe_check_reports_the_gauge_and_takes_readings() {
         "{err}"
     );
 }
+
+fn peak_mission() -> String {
+    std::fs::read_to_string(root().join("missions/peak-line-scans.yaml")).unwrap()
+}
+
+/// The evaluation's indications: position, extents, depth (mm) and amplitude (%).
+fn indications(dir: &Path) -> Vec<[f64; 6]> {
+    let e: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("evaluation.json")).unwrap())
+            .unwrap();
+    e["indications"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|i| {
+            [
+                "x_mm",
+                "y_mm",
+                "extent_x_mm",
+                "extent_y_mm",
+                "depth_mm",
+                "amplitude_percent",
+            ]
+            .map(|k| i[k].as_f64().unwrap())
+        })
+        .collect()
+}
+
+/// The receipt example scanned with the MicroPulse over TCP (its A-scans computed from the
+/// simulated plate, digitised, sent as binary messages and gated by the back end) finds the
+/// lamination the `sim-ut` probe finds, sized alike: within 5 mm in position and extent,
+/// 0.1 mm in depth, 3 % in amplitude; the back wall's time gives the gauges.
+#[test]
+fn line_scans_with_the_micropulse_find_what_the_simulated_probe_finds() {
+    let text = peak_mission();
+    let block = text
+        .split("probe:\n")
+        .nth(1)
+        .unwrap()
+        .split("  # A flat")
+        .next()
+        .unwrap();
+    let sim_ut = text.replace(block, "  plugin: sim-ut\n");
+    let (peak, reference) = (
+        scratch("instruments", "peak"),
+        scratch("instruments", "peak-ref"),
+    );
+    let (mp, mr) = (
+        mission_file("instruments", "peak", &text),
+        mission_file("instruments", "peak-ref", &sim_ut),
+    );
+    let (a, b) = std::thread::scope(|s| {
+        let a = s.spawn(|| run_mission(&mp, &peak));
+        let b = s.spawn(|| run_mission(&mr, &reference));
+        (a.join().unwrap(), b.join().unwrap())
+    });
+    assert!(completed(&a), "{}", String::from_utf8_lossy(&a.stderr));
+    assert!(completed(&b), "{}", String::from_utf8_lossy(&b.stderr));
+    let (got, want) = (indications(&peak), indications(&reference));
+    assert_eq!(got.len(), want.len(), "{got:?} vs {want:?}");
+    assert!(!got.is_empty());
+    for (g, w) in got.iter().zip(&want) {
+        for k in 0..4 {
+            assert!((g[k] - w[k]).abs() < 5.0, "{g:?} vs {w:?}");
+        }
+        assert!(
+            (g[4] - w[4]).abs() < 0.1 && (g[5] - w[5]).abs() < 3.0,
+            "{g:?} vs {w:?}"
+        );
+    }
+    let (s, r) = (summary(&peak), summary(&reference));
+    assert_eq!(s["gauges"]["taken"], r["gauges"]["taken"]);
+    assert_eq!(
+        s["coverage"]["achieved_percent"],
+        r["coverage"]["achieved_percent"]
+    );
+    let mean = |v: &serde_json::Value| v["gauges"]["mean_thickness_mm"].as_f64().unwrap();
+    assert!(
+        (mean(&s) - mean(&r)).abs() < 0.05,
+        "{} vs {}",
+        mean(&s),
+        mean(&r)
+    );
+    // Every sample timed the back wall where it was seen.
+    let rows =
+        planner_records::read_rows::<planner_records::rows::ScanRow>(&peak.join("scans.csv"))
+            .unwrap();
+    let timed = rows
+        .iter()
+        .filter(|(_, r)| r.thickness_mm.is_some())
+        .count();
+    assert!(timed * 10 > rows.len() * 9, "{timed} of {}", rows.len());
+}
+
+/// Each of the MicroPulse's faults stops the run safely, named in summary.json.
+#[test]
+fn each_micropulse_fault_stops_the_run_safely_named() {
+    let cases = [
+        ("disconnect_after_s", "closed the connection"),
+        ("short_message_at_s", "a short message"),
+        ("error_at_s", "answered error 'F'"),
+        ("garbage_at_s", "malformed message"),
+        ("silent_after_s", "no answer within"),
+    ];
+    std::thread::scope(|s| {
+        for (fault, says) in cases {
+            s.spawn(move || {
+                let text = peak_mission().replace(
+                    "    address: sim\n",
+                    &format!("    address: sim\n    timeout_ms: 300\n    sim: {{{fault}: 60}}\n"),
+                );
+                let out = scratch("instruments", fault);
+                let o = run_mission(&mission_file("instruments", fault, &text), &out);
+                let s = assert_safe_stop(&o, &out, "plugin-fault", says);
+                assert!(
+                    s["stop"]["message"]
+                        .as_str()
+                        .unwrap()
+                        .contains("MicroPulse at 127.0.0.1:"),
+                    "{fault}: {}",
+                    s["stop"]
+                );
+                let t = s["stop"]["time_s"].as_f64().unwrap();
+                assert!((60.0..61.0).contains(&t), "{fault}: stopped at {t} s");
+            });
+        }
+    });
+}
+
+/// Samples taken with the coupling lost hold no data: they are marked, cover nothing and size
+/// nothing, so the run's coverage is short by them and says so.
+#[test]
+fn samples_without_coupling_are_marked_and_cover_nothing() {
+    let text = peak_mission()
+        .replace(
+            "    address: sim\n",
+            "    address: sim\n    sim: {coupling_lost_s: [100, 110]}\n",
+        )
+        .replace(
+            "  line_ratios: [0.25, 0.5, 0.75]\n",
+            "  line_ratios: [0.25]\n",
+        )
+        .replace(
+            "  gauge_ratios: [0.25, 0.5, 0.75]\n",
+            "  gauge_ratios: []\n",
+        )
+        .replace("  min_coverage_percent: 10\n", "");
+    let out = scratch("instruments", "coupling");
+    let o = run_mission(&mission_file("instruments", "coupling", &text), &out);
+    assert!(completed(&o), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows = planner_records::read_rows::<planner_records::rows::ScanRow>(&out.join("scans.csv"))
+        .unwrap();
+    let lost: Vec<_> = rows.iter().filter(|(_, r)| r.coupling_lost).collect();
+    assert!(
+        lost.len() >= 90 && lost.len() <= 101,
+        "{} samples without coupling",
+        lost.len()
+    );
+    assert!(
+        lost.iter()
+            .all(|(_, r)| (99.5..=110.5).contains(&r.time_s.get()))
+    );
+    assert!(
+        lost.iter()
+            .all(|(_, r)| r.thickness_mm.is_none() && r.indication_depth_mm.is_none())
+    );
+    let e: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("evaluation.json")).unwrap())
+            .unwrap();
+    assert_eq!(
+        e["indications"].as_array().unwrap().len(),
+        0,
+        "a lost back wall is not a flaw"
+    );
+    let reasons = e["verdict"]["reasons"].to_string();
+    assert!(reasons.contains("coverage short"), "{reasons}");
+}

@@ -97,14 +97,18 @@ pub fn needs_real_time(m: &Mission) -> bool {
             .and_then(|v| v.as_str())
             .is_some_and(|i| i != "sim");
     let camera = matches!(&m.localization.source, SourceSpec::Realsense(c) if c.file.is_none());
-    let gauge = m.probe.plugin.plugin == planner_cygnus::NAME
-        && m.probe
-            .plugin
-            .config
-            .get("port")
-            .and_then(|v| v.as_str())
-            .is_some_and(|p| p != "sim");
-    can || camera || gauge
+    let instrument = |name: &str, key: &str| {
+        m.probe.plugin.plugin == name
+            && m.probe
+                .plugin
+                .config
+                .get(key)
+                .and_then(|v| v.as_str())
+                .is_some_and(|p| p != "sim")
+    };
+    let probe =
+        instrument(planner_cygnus::NAME, "port") || instrument(planner_peak::NAME, "address");
+    can || camera || probe
 }
 
 /// The simulated world a mission describes.
@@ -277,6 +281,19 @@ fn make_probe(
             )
             .map_err(|e| opened("probe", planner_cygnus::NAME, e))?,
         ),
+        planner_peak::NAME => Box::new(
+            planner_peak::open(
+                &mm.probe.plugin.config.to_string(),
+                planner_peak::Plate {
+                    thickness: mm.plate.thickness,
+                    velocity: mm.plate.material.longitudinal_velocity(),
+                    gate: mm.probe.gate,
+                },
+                mm.dir.as_deref(),
+                Some(Box::new(WorldSpecimen(world, wall))),
+            )
+            .map_err(|e| opened("probe", planner_peak::NAME, e))?,
+        ),
         other => Box::new(library(
             mm,
             trust,
@@ -437,6 +454,9 @@ mod tests {
                 PluginKind::Probe if b.name == planner_cygnus::NAME => {
                     ("cygnus-gauges.yaml", Box::new(|t| t))
                 }
+                PluginKind::Probe if b.name == planner_peak::NAME => {
+                    ("peak-line-scans.yaml", Box::new(|t| t))
+                }
                 PluginKind::Drive => (
                     "receipt-2x1-steel.yaml",
                     Box::new(|t: String| {
@@ -499,6 +519,12 @@ mod tests {
             "cygnus-gauges.yaml",
         );
         assert!(needs_real_time(&on_tty));
+        assert!(!needs_real_time(&mission(|t| t, "peak-line-scans.yaml")));
+        let on_lan = mission(
+            |t| t.replace("address: sim", "address: 10.1.1.2:1067"),
+            "peak-line-scans.yaml",
+        );
+        assert!(needs_real_time(&on_lan));
         let camera =
             |t: String| t.replace("localization:\n", "localization:\n  source: realsense\n");
         let live = mission(camera, "receipt-2x1-steel.yaml");

@@ -76,6 +76,12 @@ pub const BUILTINS: &[Builtin] = &[
         docs: "A Cygnus ROV / Mark 2+ thickness gauge on its RS-422 serial stream (a USB-RS-422 adapter's tty): spot gauges only, each the median of the readings during the dwell (scaled from 6400 m/s to the plate's material), rejected when too few are valid or they scatter; a silent line stops the run. port: sim for a simulated gauge on a pseudo-terminal.",
         schema: schema_of::<planner_cygnus::Config>,
     },
+    Builtin {
+        name: planner_peak::NAME,
+        kind: PluginKind::Probe,
+        docs: "A Peak NDT MicroPulse (MP5PA, MP6, LTPA) over TCP for line scans: the set-up from a .mps file and the mission, an A-scan fired per sample and gated into back-wall amplitude and thickness and the largest echo between front and back wall, loss of coupling as a sample without data; timeouts, a dropped link, malformed messages and instrument errors are latched faults. address: sim for a simulated instrument on 127.0.0.1.",
+        schema: schema_of::<planner_peak::Config>,
+    },
 ];
 
 /// The built-in of `kind` called `name`.
