@@ -366,3 +366,41 @@ fn samples_without_coupling_are_marked_and_cover_nothing() {
     let reasons = e["verdict"]["reasons"].to_string();
     assert!(reasons.contains("coverage short"), "{reasons}");
 }
+
+/// `planner probe check` on the MicroPulse: the set-up sent, a gauge of A-scans, a few samples.
+#[test]
+fn probe_check_fires_the_micropulse() {
+    let m = root().join("missions/peak-line-scans.yaml");
+    let o = crate::common::planner(&[
+        "probe",
+        "check",
+        m.to_str().unwrap(),
+        "--readings",
+        "1",
+        "--dwell",
+        "0.2",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["probe"], "peak");
+    assert!(
+        v["describe"]["set-up"]
+            .as_str()
+            .unwrap()
+            .starts_with("3 commands sent"),
+        "{v}"
+    );
+    assert!(
+        (v["gauges"][0]["thickness_mm"].as_f64().unwrap() - 12.0).abs() < 0.15,
+        "{v}"
+    );
+    let scans = v["scans"].as_array().unwrap();
+    assert_eq!(scans.len(), 5);
+    assert!(
+        scans
+            .iter()
+            .all(|s| s["back_wall_percent"].as_f64().unwrap() > 90.0),
+        "{v}"
+    );
+}
