@@ -8,6 +8,54 @@ use crate::common::{
 use std::collections::BTreeMap;
 use std::path::Path;
 
+/// A run's results.nde read back: the Setup, and a dataset of a group by id, with its shape.
+struct Nde(hdf5_pure::File, serde_json::Value);
+
+impl Nde {
+    fn open(dir: &Path) -> Nde {
+        let f = hdf5_pure::File::open(dir.join("results.nde")).expect("results.nde opens");
+        let setup = f.dataset("Public/Setup").unwrap().read_string().unwrap();
+        let setup: serde_json::Value = serde_json::from_str(&setup[0]).unwrap();
+        let props = f.dataset("Properties").unwrap().read_string().unwrap();
+        let props: serde_json::Value = serde_json::from_str(&props[0]).unwrap();
+        assert_eq!(props["file"]["formatVersion"], "4.3.0");
+        assert_eq!(setup["scenario"], "General Mapping");
+        Nde(f, setup)
+    }
+
+    fn path(&self, group: usize, id: usize) -> String {
+        self.1["groups"][group]["datasets"][id]["path"]
+            .as_str()
+            .unwrap()
+            .trim_start_matches('/')
+            .to_string()
+    }
+
+    fn f32s(&self, group: usize, id: usize) -> Vec<f32> {
+        self.0
+            .dataset(&self.path(group, id))
+            .unwrap()
+            .read_f32()
+            .unwrap()
+    }
+
+    fn u8s(&self, group: usize, id: usize) -> Vec<u8> {
+        self.0
+            .dataset(&self.path(group, id))
+            .unwrap()
+            .read_u8()
+            .unwrap()
+    }
+
+    /// The row-major cell of plate position (x, y), mm.
+    fn cell(&self, x_mm: f64, y_mm: f64) -> usize {
+        let d = &self.1["dataMappings"][0]["discreteGrid"]["dimensions"];
+        let res = d[0]["resolution"].as_f64().unwrap();
+        let nv = d[1]["quantity"].as_u64().unwrap() as usize;
+        (x_mm / 1e3 / res).round() as usize * nv + (y_mm / 1e3 / res).round() as usize
+    }
+}
+
 fn cygnus_mission() -> String {
     std::fs::read_to_string(root().join("missions/cygnus-gauges.yaml")).unwrap()
 }
@@ -65,6 +113,24 @@ fn a_gauge_survey_with_the_cygnus_reads_what_the_simulated_probe_reads() {
     assert!((got["G7"].0.unwrap() - 6.0).abs() < 0.1, "{:?}", got["G7"]);
     let s = summary(&cygnus);
     assert_eq!(s["gauges"]["taken"], 12, "{}", s["gauges"]);
+    // The .nde holds each gauge's thickness as a sound path time where the gauge was taken.
+    let nde = Nde::open(&cygnus);
+    let (time, status) = (nde.f32s(1, 0), nde.u8s(1, 1));
+    assert_eq!(status.iter().filter(|s| **s == 1).count(), 12);
+    for (_, g) in
+        planner_records::read_rows::<planner_records::rows::GaugeRow>(&cygnus.join("gauges.csv"))
+            .unwrap()
+    {
+        let c = nde.cell(g.x_mm.get(), g.y_mm.get());
+        let t = g.thickness_mm.unwrap().get();
+        assert_eq!(status[c], 1);
+        assert!(
+            (f64::from(time[c]) - 2.0 * t / 1e3 / 5920.0).abs() < 1e-12,
+            "{}: {} s for {t} mm",
+            g.id,
+            time[c]
+        );
+    }
 }
 
 /// A gauge whose dwell gets no valid reading (coupling lost) is recorded as not measured, with
@@ -365,6 +431,31 @@ fn samples_without_coupling_are_marked_and_cover_nothing() {
     );
     let reasons = e["verdict"]["reasons"].to_string();
     assert!(reasons.contains("coverage short"), "{reasons}");
+    // In the .nde, the decoupled cells say so and hold no values; the others hold the
+    // sample's back wall and thickness.
+    let nde = Nde::open(&out);
+    let (status, peak, time) = (nde.u8s(0, 4), nde.f32s(0, 2), nde.f32s(0, 3));
+    for (_, r) in &rows {
+        let c = nde.cell(r.x_mm.get(), r.y_mm.get());
+        if r.coupling_lost {
+            assert!(status[c] == 8 || status[c] == 1, "{c}: {}", status[c]);
+        } else {
+            assert_eq!(status[c], 1, "{c}");
+        }
+    }
+    assert!(status.iter().filter(|s| **s == 8).count() >= 80);
+    let data = status.iter().filter(|s| **s == 1).count();
+    assert!(data > 500, "{data} cells with data");
+    for c in (0..status.len()).filter(|c| status[*c] == 8) {
+        assert_eq!((peak[c], time[c]), (0.0, 0.0), "{c}");
+    }
+    let timed = (0..status.len())
+        .filter(|c| status[*c] == 1 && (f64::from(time[*c]) * 5920.0 / 2.0 - 0.012).abs() < 0.000_2)
+        .count();
+    assert!(
+        timed * 10 > data * 9,
+        "{timed} of {data} cells time a 12 mm back wall"
+    );
 }
 
 /// `planner probe check` on the MicroPulse: the set-up sent, a gauge of A-scans, a few samples.

@@ -59,11 +59,13 @@ pub enum RunFile {
     Lock,
     /// The mission journal: a checksummed line per completed unit of work.
     Journal,
+    /// The results in the field's open format (`.nde`: HDF5), for other NDE software.
+    Nde,
 }
 
 impl RunFile {
     /// Every file, in the order a run writes them.
-    pub const ALL: [RunFile; 16] = [
+    pub const ALL: [RunFile; 17] = [
         RunFile::Mission,
         RunFile::Journal,
         RunFile::Recording,
@@ -79,18 +81,20 @@ impl RunFile {
         RunFile::Indications,
         RunFile::GaugeGrid,
         RunFile::ReportJson,
+        RunFile::Nde,
         RunFile::Lock,
     ];
 
     /// The documents a session writes as it ends (its summary, evaluation and report), as
     /// opposed to the records it writes as it goes.
-    pub const DOCUMENTS: [RunFile; 6] = [
+    pub const DOCUMENTS: [RunFile; 7] = [
         RunFile::Summary,
         RunFile::Report,
         RunFile::Evaluation,
         RunFile::Indications,
         RunFile::GaugeGrid,
         RunFile::ReportJson,
+        RunFile::Nde,
     ];
 
     /// Its file name.
@@ -112,6 +116,7 @@ impl RunFile {
             RunFile::ReportJson => "report.json",
             RunFile::Lock => "run.lock",
             RunFile::Journal => "journal.log",
+            RunFile::Nde => "results.nde",
         }
     }
 }

@@ -26,6 +26,25 @@ impl Material {
         }
     }
 
+    /// Transverse (shear) wave velocity, m/s (handbook figures: 3240 carbon steel, 3100
+    /// austenitic stainless, 3130 aluminium).
+    pub fn transverse_velocity(self) -> f64 {
+        match self {
+            Material::Steel => 3240.0,
+            Material::StainlessSteel => 3100.0,
+            Material::Aluminium => 3130.0,
+        }
+    }
+
+    /// Density, g/cm³.
+    pub fn density(self) -> f64 {
+        match self {
+            Material::Steel => 7.85,
+            Material::StainlessSteel => 7.9,
+            Material::Aluminium => 2.7,
+        }
+    }
+
     /// The name used in files and messages.
     pub fn name(self) -> &'static str {
         match self {

@@ -233,6 +233,21 @@ pub fn write_documents(
     Ok(unwritten)
 }
 
+/// Writes the run's `results.nde` from its records; what could not be written, if anything.
+pub fn write_nde(
+    plan: &planner_plan::plan::Plan,
+    folder: &planner_records::RunFolder,
+) -> Option<String> {
+    planner_nde::write_run(plan, folder, &run::utc_now().1)
+        .err()
+        .map(|e| {
+            format!(
+                "cannot write the .nde file in {}: {e}",
+                folder.dir().display()
+            )
+        })
+}
+
 /// How a session's command ends: its lines (and the report's path) out, what could not be
 /// written said, and the exit code: the verdict's when the mission completed with every
 /// document written, else 4 (`what` names the run in the stop line).

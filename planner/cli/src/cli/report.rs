@@ -85,6 +85,11 @@ fn rebuild(folder: &RunFolder, m: &planner_mission::Mission) -> Result<ExitCode>
     if !folder.path(RunFile::Report).exists() {
         write(RunFile::Report, html.as_bytes())?;
     }
+    if !folder.path(RunFile::Nde).exists()
+        && let Some(e) = super::write_nde(&plan, folder)
+    {
+        anyhow::bail!(e);
+    }
     write(
         RunFile::Summary,
         (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),

@@ -356,6 +356,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         unwritten.push(format!("cannot write the evaluation in {dir}: {err}"));
     }
     unwritten.extend(super::write_documents(&folder, &summary, html)?);
+    unwritten.extend(super::write_nde(&plan, &folder));
     let mut lines = super::verdict_lines(&m.name, &e);
     lines.push(format!(
         "  run: {} — {} of {} legs over {} sessions, {:.1} % of the plate scanned",

@@ -324,6 +324,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let html =
         planner_report::record::document(&plan, &view, &summary, &evaluation, &revision, &iso);
     unwritten.extend(super::write_documents(&folder, &summary, html)?);
+    unwritten.extend(super::write_nde(&plan, &folder));
     let mut lines = super::verdict_lines(&m.name, &evaluation);
     lines.push(format!(
         "  run: {} — {} of {} legs, {:.1} % of the plate scanned, {} of {} gauges",
