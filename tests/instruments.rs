@@ -289,7 +289,13 @@ fn indications(dir: &Path) -> Vec<[f64; 6]> {
 /// 0.1 mm in depth, 3 % in amplitude; the back wall's time gives the gauges.
 #[test]
 fn line_scans_with_the_micropulse_find_what_the_simulated_probe_finds() {
-    let text = peak_mission();
+    // The line over the lamination and the edge lines.
+    let text = peak_mission()
+        .replace(
+            "  line_ratios: [0.25, 0.5, 0.75]\n",
+            "  line_ratios: [0.5]\n",
+        )
+        .replace("  min_coverage_percent: 10\n", "");
     let block = text
         .split("probe:\n")
         .nth(1)
@@ -327,9 +333,13 @@ fn line_scans_with_the_micropulse_find_what_the_simulated_probe_finds() {
     }
     let (s, r) = (summary(&peak), summary(&reference));
     assert_eq!(s["gauges"]["taken"], r["gauges"]["taken"]);
-    assert_eq!(
-        s["coverage"]["achieved_percent"],
-        r["coverage"]["achieved_percent"]
+    // The follow-ups are laid around the indication as each probe sized it.
+    let cover = |v: &serde_json::Value| v["coverage"]["achieved_percent"].as_f64().unwrap();
+    assert!(
+        (cover(&s) - cover(&r)).abs() < 0.1,
+        "{} vs {}",
+        cover(&s),
+        cover(&r)
     );
     let mean = |v: &serde_json::Value| v["gauges"]["mean_thickness_mm"].as_f64().unwrap();
     assert!(

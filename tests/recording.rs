@@ -199,6 +199,24 @@ fn a_run_killed_mid_way_leaves_a_file_readable_to_its_last_chunk() {
     assert!(n.contains_key("/plan"), "{n:?}");
 }
 
+/// `planner replay --json` of `mcap` with the paper's raster instead of the recorded setting,
+/// into `out/paper`.
+fn replay_as_the_paper(out: &Path, mcap: &Path) -> serde_json::Value {
+    let cfg = out.join("paper.yaml");
+    std::fs::write(&cfg, "mode: paper\n").unwrap();
+    let o = planner(&[
+        "replay",
+        mcap.to_str().unwrap(),
+        "--localization-config",
+        cfg.to_str().unwrap(),
+        "--out",
+        out.join("paper").to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
 #[test]
 fn replay_reproduces_every_estimate_and_command_and_shows_what_another_setting_would_do() {
     let m = short_mission("replay");
@@ -224,19 +242,7 @@ fn replay_reproduces_every_estimate_and_command_and_shows_what_another_setting_w
     assert_eq!(v["stop"]["kind"], s["stop"]["kind"]);
 
     // The paper's raster on the same frames: other estimates, other commands.
-    let cfg = out.join("paper.yaml");
-    std::fs::write(&cfg, "mode: paper\n").unwrap();
-    let o = planner(&[
-        "replay",
-        mcap.to_str().unwrap(),
-        "--localization-config",
-        cfg.to_str().unwrap(),
-        "--out",
-        out.join("paper").to_str().unwrap(),
-        "--json",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let p: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let p = replay_as_the_paper(&out, &mcap);
     assert_eq!(p["identical"], false);
     assert!(
         p["estimates"]["ticks_differing"].as_u64().unwrap() > 100,
@@ -319,19 +325,7 @@ fn replay_of_one_image_in_ten_recomputes_those_ticks_and_reproduces_every_comman
 
     // The paper's raster re-computes the ticks with an image: its differences are there, and
     // the commands follow them.
-    let cfg = out.join("paper.yaml");
-    std::fs::write(&cfg, "mode: paper\n").unwrap();
-    let o = planner(&[
-        "replay",
-        mcap.to_str().unwrap(),
-        "--localization-config",
-        cfg.to_str().unwrap(),
-        "--out",
-        out.join("paper").to_str().unwrap(),
-        "--json",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let p: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let p = replay_as_the_paper(&out, &mcap);
     let at: Vec<f64> = recomputed.iter().map(|t| t.as_f64().unwrap()).collect();
     let diffs = p["estimates"]["differences"].as_array().unwrap();
     assert!(diffs.len() > 10, "{p}");
