@@ -135,12 +135,14 @@ impl Fusion {
             return;
         }
         let n = self.noise;
+        // Each estimate weighs as much as its own fit says it can (a far edge's fit is looser).
+        let q = &est.quality;
         self.scalar_update(
             0,
             est.parallel_distance,
-            n.edge.max(est.quality.line_residual / 4.0),
+            n.edge.max(q.line_residual / 4.0).max(q.parallel_sigma),
         );
-        self.scalar_update(1, est.skew, n.skew);
+        self.scalar_update(1, est.skew, n.skew.max(q.skew_sigma));
         if let Some(d) = est.perpendicular_distance {
             self.scalar_update(2, d, n.ahead);
         }
@@ -205,6 +207,31 @@ mod tests {
         );
         g.predict(0.1, 0.1, 0.2);
         assert!((g.state().e - (0.2 - 0.1 * 0.1f64.sin())).abs() < 1e-12);
+    }
+
+    #[test]
+    /// An estimate whose own fit is loose moves the state less than a tight one.
+    fn a_loose_estimate_weighs_less_than_a_tight_one() {
+        let x = EdgeState {
+            e: 0.25,
+            psi: 0.0,
+            s: 1.0,
+        };
+        let pull = |sigma: Real| {
+            let mut f = Fusion::new(
+                true,
+                EdgeSide::Right,
+                x,
+                Vector3::new(0.02, 0.02, 0.05),
+                Noise::default(),
+            );
+            let mut e = est(0.2, 0.0);
+            e.quality.parallel_sigma = sigma;
+            f.update(&e);
+            0.25 - f.state().e
+        };
+        let (tight, loose) = (pull(0.001), pull(0.03));
+        assert!(tight > 0.045 && loose < 0.025, "{tight} {loose}");
     }
 
     #[test]

@@ -108,6 +108,8 @@ pub(crate) fn estimate_json(
         "line_residual_m": e.map(|e| e.quality.line_residual),
         "plane_residual_m": e.map(|e| e.quality.plane_residual),
         "missing_fraction": e.map(|e| e.quality.missing_fraction),
+        "parallel_sigma_m": e.map(|e| e.quality.parallel_sigma),
+        "skew_sigma_rad": e.map(|e| e.quality.skew_sigma),
     })
 }
 
@@ -273,6 +275,8 @@ impl Recording {
                     ("line_residual_m", "number?"),
                     ("plane_residual_m", "number?"),
                     ("missing_fraction", "number?"),
+                    ("parallel_sigma_m", "number?"),
+                    ("skew_sigma_rad", "number?"),
                 ][..],
             ),
             (

@@ -176,6 +176,8 @@ fn recorded_answer(v: &Value, side: Option<EdgeSide>) -> Result<(Localization, b
                 line_residual: v["line_residual_m"].as_f64().unwrap_or(0.0),
                 plane_residual: v["plane_residual_m"].as_f64().unwrap_or(0.0),
                 missing_fraction: v["missing_fraction"].as_f64().unwrap_or(0.0),
+                parallel_sigma: v["parallel_sigma_m"].as_f64().unwrap_or(0.0),
+                skew_sigma: v["skew_sigma_rad"].as_f64().unwrap_or(0.0),
             },
         }),
         rounded,

@@ -12,6 +12,34 @@ pub struct LineFit {
     pub residual: f64,
     /// Points within the inlier band.
     pub inliers: usize,
+    /// Standard error of the intercept (the distance at the crawler origin), m, and of the
+    /// slope, from the inliers' scatter and spread, counting every `CORRELATED_POINTS`
+    /// neighbours along the edge as one independent measurement.
+    pub sigma_a: f64,
+    /// See `sigma_a`.
+    pub sigma_b: f64,
+}
+
+/// Neighbouring edge points whose errors are one: the stereo matcher's window correlates the
+/// depth of adjacent rows (measured on the calibrated profiles: the spread of 20 frames'
+/// answers is that of a fit to about a fifth of their points).
+pub const CORRELATED_POINTS: f64 = 5.0;
+
+/// Standard errors of a line `y = a + b·x` fitted to `xs` with RMS residual `residual`.
+fn standard_errors(xs: impl Iterator<Item = f64> + Clone, residual: f64) -> (f64, f64) {
+    let n = xs.clone().count() as f64;
+    if n < 2.0 {
+        return (f64::INFINITY, f64::INFINITY);
+    }
+    let mean = xs.clone().sum::<f64>() / n;
+    let sxx = xs.map(|x| (x - mean).powi(2)).sum::<f64>() / n;
+    let n_eff = (n / CORRELATED_POINTS).max(1.0);
+    if sxx <= 1e-12 {
+        return (f64::INFINITY, f64::INFINITY);
+    }
+    let sigma_b = residual / (n_eff * sxx).sqrt();
+    let sigma_a = residual * (1.0 / n_eff + mean * mean / (n_eff * sxx)).sqrt();
+    (sigma_a, sigma_b)
 }
 
 impl LineFit {
@@ -84,11 +112,19 @@ pub fn robust_line(
             ss += r * r;
         }
     }
-    (n >= 2).then(|| LineFit {
+    let residual = (ss / n.max(1) as f64).sqrt();
+    let inlier_x = points
+        .iter()
+        .filter(|&&(x, y, _)| (y - a - b * x).abs() <= band)
+        .map(|p| p.0);
+    let (sigma_a, sigma_b) = standard_errors(inlier_x, residual);
+    (n >= 2).then_some(LineFit {
         a,
         b,
-        residual: (ss / n as f64).sqrt(),
+        residual,
         inliers: n,
+        sigma_a,
+        sigma_b,
     })
 }
 
@@ -117,11 +153,15 @@ pub fn half_averages(points: &[(f64, f64, f64)]) -> Option<LineFit> {
         .iter()
         .map(|&(x, y, _)| (y - a - b * x).powi(2))
         .sum();
+    let residual = (ss / points.len() as f64).sqrt();
+    let (sigma_a, sigma_b) = standard_errors(points.iter().map(|p| p.0), residual);
     Some(LineFit {
         a,
         b,
-        residual: (ss / points.len() as f64).sqrt(),
+        residual,
         inliers: points.len(),
+        sigma_a,
+        sigma_b,
     })
 }
 
@@ -160,7 +200,48 @@ mod tests {
             b: 1.0,
             residual: 0.0,
             inliers: 2,
+            sigma_a: 0.0,
+            sigma_b: 0.0,
         };
         assert!((f.distance() - 0.2 / 2f64.sqrt()).abs() < 1e-12);
+    }
+}
+
+#[cfg(test)]
+mod standard_error_tests {
+    use super::*;
+
+    /// The fit's standard errors follow the textbook formulas with a fifth of the points
+    /// independent: a far, noisy edge's fit says it is looser than a near, clean one's.
+    #[test]
+    fn standard_errors_grow_with_scatter_and_shrink_with_points() {
+        let line = |n: usize, noise: f64| {
+            let pts: Vec<(f64, f64, f64)> = (0..n)
+                .map(|i| {
+                    let x = 0.3 + 0.6 * i as f64 / n as f64;
+                    // A deterministic ±noise zig-zag: its RMS is `noise`.
+                    let e = if i % 2 == 0 { noise } else { -noise };
+                    (x, -0.2 + e, 1.0)
+                })
+                .collect();
+            robust_line(&pts, 1e-4, &mut Vec::new()).unwrap()
+        };
+        let (a, b) = (line(100, 0.001), line(100, 0.004));
+        assert!((b.sigma_a / a.sigma_a - 4.0).abs() < 0.1, "{a:?} {b:?}");
+        // x from 0.3 to 0.9 m: spread 0.173 m, mean 0.6 m; 20 independent points.
+        let want_b = 0.001 / (20.0f64 * 0.6 * 0.6 / 12.0).sqrt();
+        assert!(
+            (a.sigma_b / want_b - 1.0).abs() < 0.05,
+            "{} vs {want_b}",
+            a.sigma_b
+        );
+        let want_a = 0.001 * (1.0f64 / 20.0 + 0.36 / (20.0 * 0.03)).sqrt();
+        assert!(
+            (a.sigma_a / want_a - 1.0).abs() < 0.05,
+            "{} vs {want_a}",
+            a.sigma_a
+        );
+        let c = line(400, 0.001);
+        assert!((a.sigma_a / c.sigma_a - 2.0).abs() < 0.1);
     }
 }

@@ -415,6 +415,8 @@ impl DepthEdge {
         };
         quality.edge_points = line.inliers as u32;
         quality.line_residual = line.residual;
+        quality.parallel_sigma = line.sigma_a;
+        quality.skew_sigma = line.sigma_b.atan();
         if cfg.mode == Mode::Robust {
             // An edge seen far off is jagged by a pixel or so of bleed, and more of noise, at
             // millimetres a pixel: the residual allowed grows with the points' mean footprint.

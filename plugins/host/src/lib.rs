@@ -389,6 +389,7 @@ impl Localizer for LibLocalizer {
                     line_residual: e.line_residual,
                     plane_residual: e.plane_residual,
                     missing_fraction: e.missing_fraction,
+                    ..EstimateQuality::default()
                 });
             Ok(Localization::Refused(Refusal {
                 reason: lib.take(out.reason),

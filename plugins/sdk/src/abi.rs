@@ -158,6 +158,7 @@ pub fn estimate_from_abi(a: &AbiEstimate) -> EdgeEstimate {
             line_residual: a.line_residual,
             plane_residual: a.plane_residual,
             missing_fraction: a.missing_fraction,
+            ..EstimateQuality::default()
         },
     }
 }

@@ -15,6 +15,12 @@ pub struct EstimateQuality {
     pub plane_residual: Real,
     /// Fraction of pixels with no depth in the region of interest, 0..1.
     pub missing_fraction: Real,
+    /// Standard error of the distance to the followed edge, m (0: the localizer does not say).
+    #[serde(default)]
+    pub parallel_sigma: Real,
+    /// Standard error of the skew, radians (0: the localizer does not say).
+    #[serde(default)]
+    pub skew_sigma: Real,
 }
 
 /// The crawler's pose relative to the edges it can see (CONVENTIONS, "Quantities").
