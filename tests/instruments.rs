@@ -199,23 +199,28 @@ fn a_mission_that_scans_lines_is_refused_with_a_spot_gauge_before_moving() {
     assert_eq!(track.lines().count(), 1, "nothing driven: {track}");
 }
 
-/// `planner probe check` opens the gauge alone, says what its packets say, takes readings
-/// over the dwell at the wall clock's pace, and moves nothing; a missing device is named.
-#[test]
-fn probe_check_reports_the_gauge_and_takes_readings() {
-    let m = root().join("missions/cygnus-gauges.yaml");
+/// `planner probe check --json` of an example mission: its answer.
+fn probe_check(mission: &str, readings: &str, dwell: &str) -> serde_json::Value {
+    let m = root().join(format!("missions/{mission}.yaml"));
     let o = crate::common::planner(&[
         "probe",
         "check",
         m.to_str().unwrap(),
         "--readings",
-        "2",
+        readings,
         "--dwell",
-        "1.6",
+        dwell,
         "--json",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+/// `planner probe check` opens the gauge alone, says what its packets say, takes readings
+/// over the dwell at the wall clock's pace, and moves nothing; a missing device is named.
+#[test]
+fn probe_check_reports_the_gauge_and_takes_readings() {
+    let v = probe_check("cygnus-gauges", "2", "1.6");
     assert_eq!(v["probe"], "cygnus");
     assert!(
         v["describe"]["device"]
@@ -471,19 +476,7 @@ fn samples_without_coupling_are_marked_and_cover_nothing() {
 /// `planner probe check` on the MicroPulse: the set-up sent, a gauge of A-scans, a few samples.
 #[test]
 fn probe_check_fires_the_micropulse() {
-    let m = root().join("missions/peak-line-scans.yaml");
-    let o = crate::common::planner(&[
-        "probe",
-        "check",
-        m.to_str().unwrap(),
-        "--readings",
-        "1",
-        "--dwell",
-        "0.2",
-        "--json",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let v = probe_check("peak-line-scans", "1", "0.2");
     assert_eq!(v["probe"], "peak");
     assert!(
         v["describe"]["set-up"]

@@ -101,6 +101,22 @@ fn depth_edge_linked_in_and_loaded_as_a_library_agree_exactly() {
         };
         let a = linked.localize(&frame, &ctx).unwrap();
         let b = loaded.localize(&frame, &ctx).unwrap();
+        // ABI 1 carries no standard errors: a library's answers say none (0).
+        let unsaid = |q: &mut planner_sdk::EstimateQuality| {
+            q.parallel_sigma = 0.0;
+            q.skew_sigma = 0.0;
+        };
+        let a = match a {
+            Localization::Estimate(mut e) => {
+                assert!(e.quality.parallel_sigma > 0.0 && e.quality.skew_sigma > 0.0);
+                unsaid(&mut e.quality);
+                Localization::Estimate(e)
+            }
+            Localization::Refused(mut r) => {
+                r.quality.as_mut().map(unsaid);
+                Localization::Refused(r)
+            }
+        };
         assert_eq!(a, b, "frame {i}");
         if let Localization::Estimate(e) = a {
             previous = Some(e);
