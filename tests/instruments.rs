@@ -294,13 +294,15 @@ fn indications(dir: &Path) -> Vec<[f64; 6]> {
 /// 0.1 mm in depth, 3 % in amplitude; the back wall's time gives the gauges.
 #[test]
 fn line_scans_with_the_micropulse_find_what_the_simulated_probe_finds() {
-    // The line over the lamination and the edge lines.
+    // The line over the lamination and the edge lines; without follow-ups (a third of the
+    // time) the lamination is sized along the line.
     let text = peak_mission()
         .replace(
             "  line_ratios: [0.25, 0.5, 0.75]\n",
             "  line_ratios: [0.5]\n",
         )
-        .replace("  min_coverage_percent: 10\n", "");
+        .replace("  min_coverage_percent: 10\n", "")
+        .replace("acceptance:\n", "acceptance:\n  follow_up: false\n");
     let block = text
         .split("probe:\n")
         .nth(1)
