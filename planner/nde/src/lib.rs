@@ -177,13 +177,6 @@ pub fn build(
     let mut groups = public.create_group("Groups");
     let mut scan_group = groups.create_group(&setup::SCAN_GROUP.to_string());
     let mut scan_sets = scan_group.create_group("Datasets");
-    let name = |group, id| {
-        setup::path_of(group, id)
-            .rsplit('/')
-            .next()
-            .unwrap_or_default()
-            .to_string()
-    };
     for (id, data) in [
         (setup::ECHO_PEAK, &s.echo_peak),
         (setup::ECHO_TIME, &s.echo_time),
@@ -191,14 +184,14 @@ pub fn build(
         (setup::BACK_WALL_TIME, &s.back_wall_time),
     ] {
         scan_sets
-            .create_dataset(&name(setup::SCAN_GROUP, id))
+            .create_dataset(&setup::name_of(setup::SCAN_GROUP, id))
             .with_f32_data(data)
             .with_shape(&shape)
             .with_chunks(&chunk)
             .with_deflate(6);
     }
     scan_sets
-        .create_dataset(&name(setup::SCAN_GROUP, setup::SCAN_STATUS))
+        .create_dataset(&setup::name_of(setup::SCAN_GROUP, setup::SCAN_STATUS))
         .with_u8_data(&s.status)
         .with_shape(&shape)
         .with_chunks(&chunk)
@@ -208,13 +201,13 @@ pub fn build(
     let mut gauge_group = groups.create_group(&setup::GAUGE_GROUP.to_string());
     let mut gauge_sets = gauge_group.create_group("Datasets");
     gauge_sets
-        .create_dataset(&name(setup::GAUGE_GROUP, setup::GAUGE_TIME))
+        .create_dataset(&setup::name_of(setup::GAUGE_GROUP, setup::GAUGE_TIME))
         .with_f32_data(&gt)
         .with_shape(&shape)
         .with_chunks(&chunk)
         .with_deflate(6);
     gauge_sets
-        .create_dataset(&name(setup::GAUGE_GROUP, setup::GAUGE_STATUS))
+        .create_dataset(&setup::name_of(setup::GAUGE_GROUP, setup::GAUGE_STATUS))
         .with_u8_data(&gs)
         .with_shape(&shape)
         .with_chunks(&chunk)

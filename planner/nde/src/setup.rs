@@ -41,11 +41,16 @@ pub fn class_of(group: usize, dataset: usize) -> &'static str {
     }
 }
 
+/// The name of dataset `dataset` of group `group` in its group's `Datasets`.
+pub fn name_of(group: usize, dataset: usize) -> String {
+    format!("{dataset}-{}", class_of(group, dataset))
+}
+
 /// Where dataset `dataset` of group `group` lives.
 pub fn path_of(group: usize, dataset: usize) -> String {
     format!(
-        "/Public/Groups/{group}/Datasets/{dataset}-{}",
-        class_of(group, dataset)
+        "/Public/Groups/{group}/Datasets/{}",
+        name_of(group, dataset)
     )
 }
 

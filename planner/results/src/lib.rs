@@ -242,14 +242,7 @@ pub fn evaluate(
         }
     };
     applied.extend(rules::rule(scanned::rule_id(&criteria.requirement)));
-    let met = match &en {
-        Some(r) => format!(
-            " (highest classes met: body {}, edge {})",
-            r.body_class.unwrap_or("below S0"),
-            r.edge_class.unwrap_or("below E0")
-        ),
-        None => String::new(),
-    };
+    let met = classes_met(en.as_ref());
     let zones = scanned::zones(plan, samples, spacing, criteria.complete_loss);
     let pattern_mismatch =
         scanned::pattern_mismatch(&criteria.requirement, &m.pattern.pattern, m.plate.thickness);
@@ -326,6 +319,17 @@ pub fn evaluate(
     e
 }
 
+/// The EN 10160 classes an evaluation met, for its verdict's words (nothing for ASTM).
+fn classes_met(en: Option<&acceptance::En10160>) -> String {
+    en.map_or(String::new(), |r| {
+        format!(
+            " (highest classes met: body {}, edge {})",
+            r.body_class.unwrap_or("below S0"),
+            r.edge_class.unwrap_or("below E0")
+        )
+    })
+}
+
 impl Evaluation {
     /// Whether the plate meets the requirement.
     pub fn meets(&self) -> bool {
@@ -359,14 +363,7 @@ impl Evaluation {
         if v.status == Status::Meets {
             v.status = Status::NotEvaluated;
         }
-        let met = match &self.en10160 {
-            Some(r) => format!(
-                " (highest classes met: body {}, edge {})",
-                r.body_class.unwrap_or("below S0"),
-                r.edge_class.unwrap_or("below E0")
-            ),
-            None => String::new(),
-        };
+        let met = classes_met(self.en10160.as_ref());
         self.verdict.text = self.words(&met);
     }
 

@@ -221,26 +221,18 @@ impl Cygnus {
         self.last_packet = Some(now);
         self.last = Some(p);
         self.counts.packets += 1;
+        let thickness = p.thickness_m(self.velocity);
+        match thickness {
+            Some(_) => self.counts.readings += 1,
+            None => self.counts.no_readings += 1,
+        }
         let Some(d) = self.dwell.as_mut() else {
-            match p {
-                Packet::Reading { .. } => self.counts.readings += 1,
-                Packet::NoReading { .. } => self.counts.no_readings += 1,
-            }
             return;
         };
-        match p.thickness_m(self.velocity) {
-            Some(t) => {
-                self.counts.readings += 1;
-                if t < self.range[0] || t > self.range[1] {
-                    d.out_of_range.push(t * 1e3);
-                } else {
-                    d.valid.push((t, p.status().echoes));
-                }
-            }
-            None => {
-                self.counts.no_readings += 1;
-                d.no_readings += 1;
-            }
+        match thickness {
+            Some(t) if t < self.range[0] || t > self.range[1] => d.out_of_range.push(t * 1e3),
+            Some(t) => d.valid.push((t, p.status().echoes)),
+            None => d.no_readings += 1,
         }
     }
 
