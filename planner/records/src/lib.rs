@@ -14,6 +14,7 @@ pub mod journal;
 pub mod revisions;
 pub mod rows;
 pub mod summary;
+pub mod utc;
 
 pub use create::{Created, Existing, FolderError, RunLock};
 pub use csv_file::{CsvWriter, RecordError, read_rows, whole_rows};

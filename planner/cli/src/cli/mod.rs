@@ -15,7 +15,9 @@ mod report;
 mod resume;
 mod run;
 mod schema;
+mod status_lines;
 mod validate;
+mod yard;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -78,6 +80,9 @@ enum Command {
     Eval(eval::Args),
     /// Replay a run's recording through the localizer and controller, and compare.
     Replay(replay::Args),
+    /// The yard: an office that plans a delivery of plates onto crawlers, the crawlers, and
+    /// the commands that queue plates and read the results.
+    Yard(yard::Args),
     /// Talk to the crawler's drives: `drive check` brings them up and reports them.
     Drive(drive::Args),
     /// Talk to the mission's UT instrument: `probe check` opens it, reports it and takes a
@@ -122,6 +127,7 @@ pub fn main() -> ExitCode {
         Command::Drive(a) => drive::run(a),
         Command::Probe(a) => probe::run(a),
         Command::Replay(a) => replay::run(a),
+        Command::Yard(a) => yard::run(a),
     };
     match result {
         Ok(code) => code,

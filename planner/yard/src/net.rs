@@ -1,0 +1,54 @@
+//! Zenoh sessions as the yard opens them: TCP, no multicast scouting (a yard network is
+//! configured, not discovered), the office listening, crawlers and commands connecting to it.
+//! A Zenoh configuration file (`--zenoh-config`) replaces these defaults entirely, for TLS or
+//! user/password authentication.
+
+use crate::YardError;
+use std::path::Path;
+
+/// Where the office listens, and where the others connect, unless told.
+pub const DEFAULT_ENDPOINT: &str = "tcp/127.0.0.1:7447";
+
+/// How an endpoint is named when it is not valid JSON text.
+fn quoted(list: &[&str]) -> String {
+    serde_json::to_string(list).unwrap_or_else(|_| "[]".into())
+}
+
+/// The session's config: `listen` for the office, `connect` for the others.
+pub fn config(
+    file: Option<&Path>,
+    listen: Option<&str>,
+    connect: Option<&str>,
+) -> Result<zenoh::Config, YardError> {
+    let mut c = match file {
+        Some(f) => zenoh::Config::from_file(f)
+            .map_err(|e| YardError::Config(format!("{}: {e}", f.display())))?,
+        None => zenoh::Config::default(),
+    };
+    let set = |c: &mut zenoh::Config, k: &str, v: &str| {
+        c.insert_json5(k, v)
+            .map_err(|e| YardError::Config(format!("zenoh {k} = {v}: {e}")))
+    };
+    if file.is_none() {
+        set(&mut c, "mode", "\"peer\"")?;
+        set(&mut c, "scouting/multicast/enabled", "false")?;
+        // Connect in the background, forever: a crawler starts before the office, or outlives it.
+        set(&mut c, "connect/timeout_ms", "0")?;
+        set(&mut c, "connect/exit_on_failure", "false")?;
+        set(&mut c, "listen/endpoints", "[]")?;
+    }
+    if let Some(l) = listen {
+        set(&mut c, "listen/endpoints", &quoted(&[l]))?;
+    }
+    if let Some(e) = connect {
+        set(&mut c, "connect/endpoints", &quoted(&[e]))?;
+    }
+    Ok(c)
+}
+
+/// Opens a session.
+pub async fn open(c: zenoh::Config) -> Result<zenoh::Session, YardError> {
+    zenoh::open(c)
+        .await
+        .map_err(|e| YardError::Network(format!("cannot open the Zenoh session: {e}")))
+}
