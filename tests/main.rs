@@ -20,3 +20,4 @@ mod recording;
 mod resume;
 mod run;
 mod verdict;
+mod yard;

@@ -253,7 +253,17 @@ async fn run_one(
         s.progress_percent = 0.0;
         s.faults.clear();
     });
-    let mut child = tokio::process::Command::new(&link.cfg.run.program)
+    let mut cmd = tokio::process::Command::new(&link.cfg.run.program);
+    // SAFETY: between fork and exec only prctl is called, which is async-signal-safe.
+    unsafe {
+        // The mission stops (SIGTERM: its safe stop, its records kept) if this process dies,
+        // even by SIGKILL: never a crawler driving unwatched.
+        cmd.pre_exec(|| {
+            rustix::process::set_parent_process_death_signal(Some(rustix::process::Signal::TERM))
+                .map_err(std::io::Error::from)
+        });
+    }
+    let mut child = cmd
         .args(&link.cfg.run.args)
         .arg(&mission)
         .arg("--out")
@@ -263,7 +273,6 @@ async fn run_one(
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
         .stdin(Stdio::null())
-        // The mission stops with the crawler's process: never a crawler driving unwatched.
         .kill_on_drop(true)
         .spawn()
         .map_err(|e| {

@@ -14,11 +14,14 @@ fn quoted(list: &[&str]) -> String {
     serde_json::to_string(list).unwrap_or_else(|_| "[]".into())
 }
 
-/// The session's config: `listen` for the office, `connect` for the others.
+/// The session's config: `listen` for the office, `connect` for the others, who wait for the
+/// office at most `wait` when opening (none: as long as it takes; a crawler started before
+/// the office waits for it).
 pub fn config(
     file: Option<&Path>,
     listen: Option<&str>,
     connect: Option<&str>,
+    wait: Option<std::time::Duration>,
 ) -> Result<zenoh::Config, YardError> {
     let mut c = match file {
         Some(f) => zenoh::Config::from_file(f)
@@ -32,9 +35,13 @@ pub fn config(
     if file.is_none() {
         set(&mut c, "mode", "\"peer\"")?;
         set(&mut c, "scouting/multicast/enabled", "false")?;
-        // Connect in the background, forever: a crawler starts before the office, or outlives it.
-        set(&mut c, "connect/timeout_ms", "0")?;
-        set(&mut c, "connect/exit_on_failure", "false")?;
+        let ms = wait.map_or(-1, |w| w.as_millis() as i64);
+        set(&mut c, "connect/timeout_ms", &ms.to_string())?;
+        set(
+            &mut c,
+            "connect/exit_on_failure",
+            if wait.is_some() { "true" } else { "false" },
+        )?;
         set(&mut c, "listen/endpoints", "[]")?;
     }
     if let Some(l) = listen {

@@ -133,6 +133,7 @@ fn zenoh_connect(l: &Link) -> Result<zenoh::Config> {
         l.zenoh_config.as_deref(),
         None,
         Some(&l.connect),
+        Some(Duration::from_secs(15)),
     )?)
 }
 
@@ -159,7 +160,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 } else {
                     Some(http.parse().with_context(|| format!("--http {http}: give HOST:PORT"))?)
                 };
-                let zc = net::config(zenoh_config.as_deref(), Some(&listen), None)?;
+                let zc = net::config(zenoh_config.as_deref(), Some(&listen), None, None)?;
                 let db = Db::open(&db).await?;
                 planner_yard::office::serve(cfg, db, zc, http).await?;
                 Ok(ExitCode::SUCCESS)
@@ -192,7 +193,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
                     },
                     max_plates: plates,
                 };
-                crawler::join(cfg, zenoh_connect(&link)?).await?;
+                let zc = net::config(link.zenoh_config.as_deref(), None, Some(&link.connect), None)?;
+                crawler::join(cfg, zc).await?;
                 Ok(ExitCode::SUCCESS)
             }
             YardCommand::Add {

@@ -1,0 +1,397 @@
+//! The yard on loopback: an office and three crawlers, each its own `planner` process on
+//! 127.0.0.1, a delivery of six plates. SQLite by default; PostgreSQL when PLANNER_YARD_DB
+//! names one (CI starts a server and runs this module again against it).
+
+use crate::common::{root, scratch};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+struct Yard {
+    dir: PathBuf,
+    db: String,
+    endpoint: String,
+    http: String,
+    config: PathBuf,
+    office: Option<Child>,
+}
+
+const KEY: &str = "yard-test-key";
+
+impl Yard {
+    fn new(name: &str) -> Yard {
+        let dir = scratch("yard", name);
+        std::fs::create_dir_all(&dir).unwrap();
+        let db = match std::env::var("PLANNER_YARD_DB") {
+            // A fresh schema per test on the server: the URL's database, tables dropped first.
+            Ok(url) if !url.is_empty() => url,
+            _ => format!("sqlite://{}", dir.join("yard.db").display()),
+        };
+        let config = dir.join("office.yaml");
+        std::fs::write(
+            &config,
+            format!(
+                "yard: test-{}\nkey: {KEY}\ncrawlers: [alpha, bravo, charlie]\nsetup_s: 300\ngrace_s: 3\n",
+                std::process::id()
+            ),
+        )
+        .unwrap();
+        Yard {
+            dir,
+            db,
+            endpoint: format!("tcp/127.0.0.1:{}", free_port()),
+            http: format!("127.0.0.1:{}", free_port()),
+            config,
+            office: None,
+        }
+    }
+
+    fn yard_name(&self) -> String {
+        format!("test-{}", std::process::id())
+    }
+
+    fn start_office(&mut self) {
+        let log = std::fs::File::create(self.dir.join(format!(
+            "office-{}.log",
+            std::fs::read_dir(&self.dir).unwrap().count()
+        )))
+        .unwrap();
+        let child = Command::new(env!("CARGO_BIN_EXE_planner"))
+            .args([
+                "yard",
+                "serve",
+                "--db",
+                &self.db,
+                "--listen",
+                &self.endpoint,
+            ])
+            .args(["--http", &self.http, "--config"])
+            .arg(&self.config)
+            .current_dir(root())
+            .stdout(Stdio::null())
+            .stderr(log)
+            .spawn()
+            .unwrap();
+        self.office = Some(child);
+    }
+
+    fn join(&self, name: &str, key: &str) -> Child {
+        let log = std::fs::File::create(self.dir.join(format!("{name}.log"))).unwrap();
+        Command::new(env!("CARGO_BIN_EXE_planner"))
+            .args(["yard", "join", "--name", name, "--connect", &self.endpoint])
+            .args(["--yard", &self.yard_name(), "--key", key, "--db-cache"])
+            .arg(self.dir.join(name))
+            .current_dir(root())
+            .stdout(Stdio::null())
+            .stderr(log)
+            .spawn()
+            .unwrap()
+    }
+
+    fn command(&self, args: &[&str]) -> std::process::Output {
+        Command::new(env!("CARGO_BIN_EXE_planner"))
+            .arg("yard")
+            .args(args)
+            .args([
+                "--connect",
+                &self.endpoint,
+                "--yard",
+                &self.yard_name(),
+                "--key",
+                KEY,
+            ])
+            .current_dir(root())
+            .output()
+            .unwrap()
+    }
+
+    fn status(&self) -> Value {
+        let o = self.command(&["status", "--json"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap()
+    }
+
+    /// Waits for `what` of the status, failing with the office's view after `limit`.
+    fn wait(&self, limit: Duration, what: &str, f: impl Fn(&Value) -> bool) -> Value {
+        let t0 = Instant::now();
+        loop {
+            let s = self.status();
+            if f(&s) {
+                return s;
+            }
+            assert!(
+                t0.elapsed() < limit,
+                "waited {limit:?} for {what}; the yard: {}",
+                serde_json::to_string_pretty(&s).unwrap()
+            );
+            std::thread::sleep(Duration::from_millis(500));
+        }
+    }
+
+    fn kill_office(&mut self) {
+        if let Some(mut c) = self.office.take() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+impl Drop for Yard {
+    fn drop(&mut self) {
+        self.kill_office();
+    }
+}
+
+fn plates_in(s: &Value, state: &str) -> usize {
+    s["plates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| p["state"] == state)
+        .count()
+}
+
+fn running_on<'a>(s: &'a Value, crawler: &str) -> Option<&'a Value> {
+    s["plates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["state"] == "running" && p["crawler"] == crawler)
+}
+
+fn kill(c: &mut Child) {
+    let _ = c.kill();
+    let _ = c.wait();
+}
+
+fn sent(dir: &Path) -> Vec<PathBuf> {
+    std::fs::read_dir(dir.join("sent"))
+        .map(|d| d.filter_map(|e| e.ok().map(|e| e.path())).collect())
+        .unwrap_or_default()
+}
+
+#[test]
+fn a_delivery_of_six_plates_is_inspected_once_each_through_a_lost_crawler_and_an_office_restart() {
+    let mut y = Yard::new("delivery");
+    reset_postgres(&y.db);
+    y.start_office();
+    let note = root().join("tests/yard/delivery.csv");
+    let template = root().join("tests/yard/template.yaml");
+    let o = y.command(&[
+        "add",
+        note.to_str().unwrap(),
+        "--template",
+        template.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 6);
+    // The same plate again while it is queued: refused, named.
+    let o = y.command(&[
+        "add",
+        note.to_str().unwrap(),
+        "--template",
+        template.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("YT-1 is already in the queue"));
+
+    // An unknown crawler and a wrong key are refused; a crawler of the yard is welcome.
+    let mut mallory = y.join("mallory", KEY);
+    let mut wrong = y.join("bravo", "not-the-key");
+    assert!(!mallory.wait().unwrap().success());
+    assert!(!wrong.wait().unwrap().success());
+    let log = std::fs::read_to_string(y.dir.join("mallory.log")).unwrap();
+    assert!(log.contains("not a crawler of this yard"), "{log}");
+    let log = std::fs::read_to_string(y.dir.join("bravo.log")).unwrap();
+    assert!(log.contains("wrong or missing yard key"), "{log}");
+
+    let t0 = Instant::now();
+    let mut alpha = y.join("alpha", KEY);
+    let mut bravo = y.join("bravo", KEY);
+    let mut charlie = y.join("charlie", KEY);
+    let s = y.wait(Duration::from_secs(60), "three plates running", |s| {
+        plates_in(s, "running") == 3
+    });
+    // Every crawler has its plate, and each assignment says why.
+    for c in ["alpha", "bravo", "charlie"] {
+        let p = running_on(&s, c).unwrap_or_else(|| panic!("{c} has no plate: {s}"));
+        assert!(
+            p["explanation"]
+                .as_str()
+                .unwrap()
+                .contains("inspecting as run")
+        );
+    }
+    let queued = s["plates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["state"] == "queued")
+        .unwrap();
+    assert!(
+        queued["explanation"]
+            .as_str()
+            .unwrap()
+            .starts_with("planned for "),
+        "{queued}"
+    );
+
+    // Charlie is lost mid-mission: its plate goes back to the queue and another completes it.
+    let s = y.wait(Duration::from_secs(60), "charlie past its first leg", |s| {
+        s["crawlers"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|c| c["name"] == "charlie" && c["live"]["leg"].as_u64().unwrap_or(0) >= 2)
+    });
+    let lost = running_on(&s, "charlie").unwrap()["plate_id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    kill(&mut charlie);
+    y.wait(Duration::from_secs(30), "charlie's plate re-queued", |s| {
+        s["plates"].as_array().unwrap().iter().any(|p| {
+            p["plate_id"] == lost.as_str() && p["state"] != "running"
+                || p["plate_id"] == lost.as_str() && p["crawler"] != "charlie"
+        })
+    });
+
+    // The office killed mid-delivery and restarted on its database: the crawlers carry on.
+    y.wait(Duration::from_secs(120), "a plate done", |s| {
+        plates_in(s, "done") >= 1
+    });
+    y.kill_office();
+    std::thread::sleep(Duration::from_secs(2));
+    y.start_office();
+    let s = y.wait(Duration::from_secs(300), "every plate done", |s| {
+        plates_in(s, "done") == 6
+    });
+    let wall = t0.elapsed();
+    eprintln!("six plates on three crawlers (one lost, the office restarted): {wall:?}");
+    assert!(
+        s["events"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|e| e["kind"] == "re-queued" && e["text"].as_str().unwrap().contains("lost"))
+    );
+    let lost_done = s["plates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["plate_id"] == lost.as_str())
+        .unwrap();
+    assert_ne!(lost_done["crawler"], "charlie", "{lost_done}");
+
+    // Each plate's result in the database exactly once, with its documents.
+    for i in 1..=6 {
+        let o = y.command(&["history", "--plate", &format!("YT-{i}"), "--json"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let runs: Vec<Value> = serde_json::from_slice(&o.stdout).unwrap();
+        let completed: Vec<&Value> = runs.iter().filter(|r| r["completed"] == true).collect();
+        assert_eq!(completed.len(), 1, "YT-{i}: {runs:?}");
+        let docs: Vec<&str> = completed[0]["documents"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|d| d.as_str().unwrap())
+            .collect();
+        for d in [
+            "report.html",
+            "evaluation.json",
+            "summary.json",
+            "journal.log",
+            "results.nde",
+        ] {
+            assert!(docs.contains(&d), "YT-{i} lacks {d}: {docs:?}");
+        }
+        assert!(!docs.iter().any(|d| d.ends_with(".mcap")));
+    }
+    let o = y.command(&["history", "--heat", "H-101"]);
+    assert_eq!(
+        String::from_utf8_lossy(&o.stdout).lines().count(),
+        2,
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+
+    // A duplicate upload is ignored: alpha sends one of its runs again.
+    let alpha_dir = y.dir.join("alpha");
+    let first = sent(&alpha_dir)
+        .into_iter()
+        .next()
+        .expect("alpha uploaded a run");
+    let again = alpha_dir.join("outbox").join(first.file_name().unwrap());
+    std::fs::rename(&first, &again).unwrap();
+    let t = Instant::now();
+    while again.exists() {
+        assert!(
+            t.elapsed() < Duration::from_secs(30),
+            "alpha never re-sent {}",
+            again.display()
+        );
+        std::thread::sleep(Duration::from_millis(300));
+    }
+    let log = std::fs::read_to_string(y.dir.join("alpha.log")).unwrap();
+    assert!(log.contains("(the office had it already)"), "{log}");
+    let s = y.status();
+    let uploads = s["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["kind"] == "uploaded")
+        .count();
+    assert!(uploads <= 6 + 1, "one upload per run: {uploads}");
+
+    // The page, from the database.
+    let page = http_get(&y.http, "/");
+    assert!(page.contains("EventSource(\"/events\")"));
+    let run = lost_done["done_run"].as_str().unwrap();
+    let report = http_get(&y.http, &format!("/runs/{run}/report.html"));
+    assert!(report.contains(&lost), "the report names its plate");
+    kill(&mut alpha);
+    kill(&mut bravo);
+}
+
+fn http_get(addr: &str, path: &str) -> String {
+    use std::io::{Read, Write};
+    let mut s = std::net::TcpStream::connect(addr).unwrap();
+    write!(
+        s,
+        "GET {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n"
+    )
+    .unwrap();
+    let mut out = String::new();
+    s.read_to_string(&mut out).unwrap();
+    assert!(
+        out.starts_with("HTTP/1.1 200"),
+        "{path}: {}",
+        &out[..out.len().min(200)]
+    );
+    out
+}
+
+/// On PostgreSQL, the test starts from empty tables (the schema is the office's to make).
+fn reset_postgres(url: &str) {
+    if !url.starts_with("postgres") {
+        return;
+    }
+    let o = Command::new("psql")
+        .arg(url)
+        .args([
+            "-c",
+            "DROP TABLE IF EXISTS plates, crawlers, runs, documents, events, _sqlx_migrations",
+        ])
+        .output()
+        .expect("psql runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
