@@ -115,6 +115,8 @@ pub struct Office {
     db: Db,
     live: BTreeMap<String, Live>,
     makespan_s: f64,
+    /// Each crawler's planned queue, in order, from the last plan.
+    queues: BTreeMap<String, Vec<String>>,
     /// The last status, for the page.
     status: watch::Sender<Option<Status>>,
     session: Option<zenoh::Session>,
@@ -146,6 +148,7 @@ impl Office {
                 db,
                 live: BTreeMap::new(),
                 makespan_s: 0.0,
+                queues: BTreeMap::new(),
                 status: tx,
                 session: None,
             },
@@ -226,6 +229,17 @@ impl Office {
         let s = schedule::schedule(&jobs, &crews, self.cfg.setup_s);
         let lb = schedule::lower_bound(&jobs, &crews, self.cfg.setup_s);
         self.makespan_s = s.makespan();
+        self.queues = s
+            .queues
+            .iter()
+            .enumerate()
+            .map(|(ci, q)| {
+                (
+                    crews[ci].name.clone(),
+                    q.iter().map(|&j| queued[j].entry.clone()).collect(),
+                )
+            })
+            .collect();
         for (ci, q) in s.queues.iter().enumerate() {
             let mut at = crews[ci].ready_in_s;
             for (k, &j) in q.iter().enumerate() {
@@ -422,9 +436,12 @@ impl Office {
                 }
                 self.replan().await?;
                 let plates = self.db.plates().await?;
-                let mine = plates
-                    .iter()
-                    .find(|p| p.state == "queued" && p.crawler.as_deref() == Some(&caller.name));
+                // The first of its queue, in the plan's order.
+                let mine = self
+                    .queues
+                    .get(&caller.name)
+                    .and_then(|q| q.first())
+                    .and_then(|e| plates.iter().find(|p| &p.entry == e && p.state == "queued"));
                 let Some(p) = mine else {
                     let queued = plates.iter().filter(|p| p.state == "queued").count();
                     let reason = if queued == 0 {
