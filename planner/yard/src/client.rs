@@ -2,7 +2,7 @@
 //! Zenoh, as a crawler asks, and its reply.
 
 use crate::YardError;
-use crate::proto::{self, Caller, Reply, Request};
+use crate::proto::{Caller, Reply, Request};
 use std::time::Duration;
 
 /// A session to the office for one command.
@@ -28,12 +28,7 @@ impl Client {
 
     /// Who asks.
     pub fn caller(&self) -> Caller {
-        Caller {
-            protocol: proto::PROTOCOL,
-            name: "client".into(),
-            key: self.key.clone(),
-            session: self.session.zid().to_string(),
-        }
+        Caller::new("client", self.key.clone(), &self.session)
     }
 
     /// One request, tried until the office answers or `wait` is up.
@@ -41,24 +36,12 @@ impl Client {
         let deadline = tokio::time::Instant::now() + wait;
         let payload = serde_json::to_vec(r).unwrap_or_default();
         loop {
-            let replies = self
-                .session
-                .get(proto::office_key(&self.yard))
-                .payload(payload.clone())
-                .timeout(Duration::from_secs(10))
-                .await
-                .map_err(|e| YardError::Network(e.to_string()))?;
-            if let Ok(reply) = replies.recv_async().await {
-                let s = reply.result().map_err(|e| {
-                    YardError::Network(e.payload().try_to_string().unwrap_or_default().into_owned())
-                })?;
-                return serde_json::from_slice(&s.payload().to_bytes())
-                    .map_err(|e| YardError::Network(format!("the office's reply: {e}")));
+            match crate::net::ask(&self.session, &self.yard, payload.clone()).await {
+                Err(YardError::Unreachable) if tokio::time::Instant::now() < deadline => {
+                    tokio::time::sleep(Duration::from_millis(300)).await
+                }
+                other => return other,
             }
-            if tokio::time::Instant::now() >= deadline {
-                return Err(YardError::Unreachable);
-            }
-            tokio::time::sleep(Duration::from_millis(300)).await;
         }
     }
 

@@ -64,9 +64,6 @@ pub struct CrawlerConfig {
     pub max_plates: Option<usize>,
 }
 
-/// How long a request to the office may take before it is tried again.
-const ASK_TIMEOUT: Duration = Duration::from_secs(10);
-
 struct Link {
     session: zenoh::Session,
     cfg: CrawlerConfig,
@@ -75,24 +72,7 @@ struct Link {
 
 impl Link {
     async fn ask(&self, payload: Vec<u8>) -> Result<Reply, YardError> {
-        let replies = self
-            .session
-            .get(proto::office_key(&self.cfg.yard))
-            .payload(payload)
-            .timeout(ASK_TIMEOUT)
-            .await
-            .map_err(|e| YardError::Network(e.to_string()))?;
-        match replies.recv_async().await {
-            Ok(r) => match r.result() {
-                Ok(s) => serde_json::from_slice(&s.payload().to_bytes())
-                    .map_err(|e| YardError::Network(format!("the office's reply: {e}"))),
-                Err(e) => Err(YardError::Network(format!(
-                    "the office answered an error: {}",
-                    e.payload().try_to_string().unwrap_or_default()
-                ))),
-            },
-            Err(_) => Err(YardError::Unreachable),
-        }
+        crate::net::ask(&self.session, &self.cfg.yard, payload).await
     }
 
     async fn request(&self, r: &Request) -> Result<Reply, YardError> {
@@ -117,12 +97,7 @@ pub async fn join(cfg: CrawlerConfig, zenoh_cfg: zenoh::Config) -> Result<(), Ya
         .declare_subscriber(proto::cancel_key(&cfg.yard, &cfg.name))
         .await
         .map_err(zerr)?;
-    let caller = Caller {
-        protocol: proto::PROTOCOL,
-        name: cfg.name.clone(),
-        key: cfg.key.clone(),
-        session: session.zid().to_string(),
-    };
+    let caller = Caller::new(&cfg.name, cfg.key.clone(), &session);
     for d in ["runs", "outbox", "sent"] {
         std::fs::create_dir_all(cfg.cache.join(d))
             .map_err(|e| YardError::Io(format!("{}: {e}", cfg.cache.join(d).display())))?;
@@ -315,8 +290,8 @@ async fn run_one(
                 if let Ok(c) = c && c.payload().try_to_string().is_ok_and(|e| e == a.entry) {
                     eprintln!("{}: {} completed by another crawler; stopping", link.cfg.name, a.plate_id);
                     // SIGTERM: the run's own safe stop, its records kept.
-                    if let Some(pid) = pid {
-                        let _ = std::process::Command::new("kill").arg("-TERM").arg(pid.to_string()).status();
+                    if let Some(pid) = pid.and_then(|p| rustix::process::Pid::from_raw(p as i32)) {
+                        let _ = rustix::process::kill_process(pid, rustix::process::Signal::TERM);
                     }
                 }
             }

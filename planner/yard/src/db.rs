@@ -403,6 +403,18 @@ impl Db {
         Ok(true)
     }
 
+    /// Runs of a queue entry that stopped before every leg was driven.
+    pub async fn stopped_runs(&self, entry: &str) -> Result<usize, YardError> {
+        let n: i64 =
+            sqlx::query("SELECT COUNT(*) AS n FROM runs WHERE entry = $1 AND completed = 0")
+                .bind(entry)
+                .fetch_one(&self.pool)
+                .await
+                .and_then(|r| r.try_get("n"))
+                .map_err(db_err("cannot count the stopped runs"))?;
+        Ok(n as usize)
+    }
+
     /// Runs of a plate or a heat, oldest first.
     pub async fn history(
         &self,

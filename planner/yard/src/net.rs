@@ -4,6 +4,7 @@
 //! user/password authentication.
 
 use crate::YardError;
+use crate::proto::{self, Reply};
 use std::path::Path;
 
 /// Where the office listens, and where the others connect, unless told.
@@ -58,4 +59,33 @@ pub async fn open(c: zenoh::Config) -> Result<zenoh::Session, YardError> {
     zenoh::open(c)
         .await
         .map_err(|e| YardError::Network(format!("cannot open the Zenoh session: {e}")))
+}
+
+/// How long one query to the office may take.
+const ASK_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(10);
+
+/// One query to the office and its reply: `Unreachable` when no office answered.
+pub async fn ask(
+    session: &zenoh::Session,
+    yard: &str,
+    payload: Vec<u8>,
+) -> Result<Reply, YardError> {
+    let replies = session
+        .get(proto::office_key(yard))
+        .payload(payload)
+        .timeout(ASK_TIMEOUT)
+        .await
+        .map_err(|e| YardError::Network(e.to_string()))?;
+    let reply = replies
+        .recv_async()
+        .await
+        .map_err(|_| YardError::Unreachable)?;
+    let sample = reply.result().map_err(|e| {
+        YardError::Network(format!(
+            "the office answered an error: {}",
+            e.payload().try_to_string().unwrap_or_default()
+        ))
+    })?;
+    serde_json::from_slice(&sample.payload().to_bytes())
+        .map_err(|e| YardError::Network(format!("the office's reply: {e}")))
 }

@@ -194,7 +194,6 @@ impl Office {
             .filter(|c| self.live.get(&c.name).is_some_and(|l| l.online))
             .filter_map(|c| serde_json::from_str(&c.kit_json).ok().map(|k| (c, k)))
             .collect();
-        let now = Instant::now();
         let crews: Vec<Crew> = online
             .iter()
             .map(|(c, _)| {
@@ -213,17 +212,22 @@ impl Office {
                 }
             })
             .collect();
-        let _ = now;
         let queued: Vec<&PlateRow> = plates.iter().filter(|p| p.state == "queued").collect();
+        // Per queued plate, per crawler online: why that kit cannot inspect it, if it cannot.
+        let refusals: Vec<Vec<Option<String>>> = queued
+            .iter()
+            .map(|p| {
+                let needs = plates::needs_of(p);
+                online.iter().map(|(_, k)| k.refuses(&needs)).collect()
+            })
+            .collect();
         let jobs: Vec<Job> = queued
             .iter()
-            .map(|p| Job {
+            .zip(&refusals)
+            .map(|(p, r)| Job {
                 id: p.entry.clone(),
                 duration_s: p.expected_s,
-                eligible: online
-                    .iter()
-                    .map(|(_, k)| k.refuses(&plates::needs_of(p)).is_none())
-                    .collect(),
+                eligible: r.iter().map(Option::is_none).collect(),
             })
             .collect();
         let s = schedule::schedule(&jobs, &crews, self.cfg.setup_s);
@@ -247,11 +251,9 @@ impl Office {
                 let p = queued[j];
                 let others: Vec<String> = online
                     .iter()
-                    .enumerate()
-                    .filter(|(oi, _)| *oi != ci)
-                    .filter_map(|(_, (c, kit))| {
-                        kit.refuses(&plates::needs_of(p))
-                            .map(|why| format!("not {}: {why}", c.name))
+                    .zip(&refusals[j])
+                    .filter_map(|((c, _), why)| {
+                        why.as_ref().map(|w| format!("not {}: {w}", c.name))
                     })
                     .collect();
                 let mut text = format!(
@@ -287,10 +289,8 @@ impl Office {
             } else {
                 let why: Vec<String> = online
                     .iter()
-                    .filter_map(|(c, k)| {
-                        k.refuses(&plates::needs_of(p))
-                            .map(|w| format!("{}: {w}", c.name))
-                    })
+                    .zip(&refusals[j])
+                    .filter_map(|((c, _), why)| why.as_ref().map(|w| format!("{}: {w}", c.name)))
                     .collect();
                 format!(
                     "waiting: no crawler online can inspect it ({})",
@@ -341,17 +341,7 @@ impl Office {
 
     /// Answers one request.
     pub async fn handle(&mut self, req: Request) -> Reply {
-        match self.answer(req).await {
-            Ok(r) => r,
-            Err(e) => {
-                // A database error is the caller's to know (and the office's log's), never
-                // swallowed: the crawler keeps its upload and tries again.
-                eprintln!("office: {e}");
-                Reply::Refused {
-                    reason: e.to_string(),
-                }
-            }
-        }
+        refused_on_error(self.answer(req).await)
     }
 
     async fn answer(&mut self, req: Request) -> Result<Reply, YardError> {
@@ -521,7 +511,7 @@ impl Office {
         let mut problems = Vec::new();
         for (i, p) in new.iter().enumerate() {
             match plates::row_of(p, &format!("{stamp}-{:03}", i + 1), &now) {
-                Ok((row, _)) => rows.push((row, &p.mission_yaml)),
+                Ok(row) => rows.push((row, &p.mission_yaml)),
                 Err(e) => problems.push(e),
             }
         }
@@ -573,7 +563,7 @@ impl Office {
             .iter()
             .filter(|p| p.state == "running" && p.crawler.as_deref() == Some(crawler))
         {
-            let stopped = self.stopped_runs(&p.plate_id, &p.entry).await?;
+            let stopped = self.db.stopped_runs(&p.entry).await?;
             let text = format!(
                 "re-queued: {why} ({crawler}, run {})",
                 p.attempt.as_deref().unwrap_or("?")
@@ -587,27 +577,9 @@ impl Office {
         Ok(())
     }
 
-    async fn stopped_runs(&self, plate: &str, entry: &str) -> Result<usize, YardError> {
-        Ok(self
-            .db
-            .history(Some(plate), None)
-            .await?
-            .iter()
-            .filter(|r| r.entry == entry && !r.completed)
-            .count())
-    }
-
     /// Records an upload, once.
     pub async fn upload(&mut self, u: Upload) -> Reply {
-        match self.record(u).await {
-            Ok(r) => r,
-            Err(e) => {
-                eprintln!("office: {e}");
-                Reply::Refused {
-                    reason: e.to_string(),
-                }
-            }
-        }
+        refused_on_error(self.record(u).await)
     }
 
     async fn record(&mut self, u: Upload) -> Result<Reply, YardError> {
@@ -682,7 +654,7 @@ impl Office {
                 .await;
             }
         } else if p.attempt.as_deref() == Some(&h.run_id) {
-            let stopped = self.stopped_runs(&p.plate_id, &p.entry).await?;
+            let stopped = self.db.stopped_runs(&p.entry).await?;
             let hold = stopped >= self.cfg.max_stopped_runs;
             let why = format!(
                 "{} stopped ({}); {}",
@@ -771,6 +743,17 @@ impl Office {
         self.publish().await;
         Ok(())
     }
+}
+
+/// An error is the caller's to know (and the office's log's), never swallowed: a crawler keeps
+/// its upload and tries again.
+fn refused_on_error(r: Result<Reply, YardError>) -> Reply {
+    r.unwrap_or_else(|e| {
+        eprintln!("office: {e}");
+        Reply::Refused {
+            reason: e.to_string(),
+        }
+    })
 }
 
 fn safe(s: &str) -> String {

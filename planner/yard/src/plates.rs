@@ -27,7 +27,7 @@ pub fn standard_of(m: &Mission) -> (String, Option<String>) {
 }
 
 /// The queue row of a new plate (state `queued`, planned for no one yet), or why not.
-pub fn row_of(p: &NewPlate, entry: &str, utc: &str) -> Result<(PlateRow, Needs), String> {
+pub fn row_of(p: &NewPlate, entry: &str, utc: &str) -> Result<PlateRow, String> {
     let m = planner_mission::load_str(&p.mission_yaml, std::path::Path::new(&p.source))
         .map_err(|e| e.to_string())?;
     let plan = planner_plan::plan(&m);
@@ -39,25 +39,18 @@ pub fn row_of(p: &NewPlate, entry: &str, utc: &str) -> Result<(PlateRow, Needs),
         ));
     }
     let (standard, class) = standard_of(&m);
-    let needs = Needs {
-        probe: m.probe.plugin.plugin.clone(),
-        standard: standard.clone(),
-        length_mm: m.plate.length * 1e3,
-        width_mm: m.plate.width * 1e3,
-        thickness_mm: m.plate.thickness * 1e3,
-    };
-    let row = PlateRow {
+    Ok(PlateRow {
         entry: entry.into(),
         plate_id: m.plate.id.clone(),
         heat_number: m.plate.heat_number.clone(),
         grade: m.plate.grade.clone(),
         delivery: p.delivery.clone(),
-        length_mm: needs.length_mm,
-        width_mm: needs.width_mm,
-        thickness_mm: needs.thickness_mm,
+        length_mm: m.plate.length * 1e3,
+        width_mm: m.plate.width * 1e3,
+        thickness_mm: m.plate.thickness * 1e3,
         standard,
         class,
-        probe: needs.probe.clone(),
+        probe: m.probe.plugin.plugin.clone(),
         mission_name: m.name.clone(),
         expected_s: plan.totals.duration,
         added_utc: utc.into(),
@@ -68,8 +61,7 @@ pub fn row_of(p: &NewPlate, entry: &str, utc: &str) -> Result<(PlateRow, Needs),
         started_utc: None,
         done_run: None,
         verdict: None,
-    };
-    Ok((row, needs))
+    })
 }
 
 /// What a queued plate needs, from its row.

@@ -67,6 +67,18 @@ pub struct Caller {
     pub session: String,
 }
 
+impl Caller {
+    /// A caller on this protocol, from its session.
+    pub fn new(name: &str, key: Option<String>, session: &zenoh::Session) -> Caller {
+        Caller {
+            protocol: PROTOCOL,
+            name: name.to_string(),
+            key,
+            session: session.zid().to_string(),
+        }
+    }
+}
+
 /// A plate for the queue, as `planner yard add` reads it: a mission's text and where it came
 /// from (a file, or a delivery note's line).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -5,7 +5,7 @@
 use anyhow::{Context, Result, bail};
 use clap::{Args as ClapArgs, Subcommand};
 use planner_yard::office::{OfficeConfig, Status};
-use planner_yard::proto::{NewPlate, Reply, Request};
+use planner_yard::proto::{Caller, NewPlate, Reply, Request};
 use planner_yard::{client::Client, crawler, db::Db, delivery, kit::Kit, net};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -204,29 +204,18 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 link,
             } => {
                 let plates = read_plates(&files, template.as_deref(), delivery)?;
-                let c = Client::connect(zenoh_connect(&link)?, &link.yard, link.key()).await?;
-                let r = c
-                    .ask(&Request::Add { caller: c.caller(), plates }, Duration::from_secs(15))
-                    .await;
-                c.close().await;
-                match r? {
+                match ask_office(&link, |caller| Request::Add { caller, plates }).await? {
                     Reply::Added { entries } => {
                         for e in &entries {
                             println!("queued {e}");
                         }
                         Ok(ExitCode::SUCCESS)
                     }
-                    Reply::Refused { reason } => bail!("the office refused: {reason}"),
                     other => bail!("unexpected reply: {other:?}"),
                 }
             }
             YardCommand::Status { json, link } => {
-                let c = Client::connect(zenoh_connect(&link)?, &link.yard, link.key()).await?;
-                let r = c
-                    .ask(&Request::Status { caller: c.caller() }, Duration::from_secs(15))
-                    .await;
-                c.close().await;
-                match r? {
+                match ask_office(&link, |caller| Request::Status { caller }).await? {
                     Reply::Status(s) if json => {
                         println!("{}", serde_json::to_string_pretty(&s)?);
                         Ok(ExitCode::SUCCESS)
@@ -235,7 +224,6 @@ pub fn run(a: Args) -> Result<ExitCode> {
                         print!("{}", status_text(&s));
                         Ok(ExitCode::SUCCESS)
                     }
-                    Reply::Refused { reason } => bail!("the office refused: {reason}"),
                     other => bail!("unexpected reply: {other:?}"),
                 }
             }
@@ -245,19 +233,12 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 json,
                 link,
             } => {
-                let c = Client::connect(zenoh_connect(&link)?, &link.yard, link.key()).await?;
-                let r = c
-                    .ask(
-                        &Request::History {
-                            caller: c.caller(),
-                            plate: plate.clone(),
-                            heat: heat.clone(),
-                        },
-                        Duration::from_secs(15),
-                    )
-                    .await;
-                c.close().await;
-                match r? {
+                let request = |caller| Request::History {
+                    caller,
+                    plate: plate.clone(),
+                    heat: heat.clone(),
+                };
+                match ask_office(&link, request).await? {
                     Reply::History { runs } if json => {
                         println!("{}", serde_json::to_string_pretty(&runs)?);
                         Ok(ExitCode::SUCCESS)
@@ -282,12 +263,22 @@ pub fn run(a: Args) -> Result<ExitCode> {
                         }
                         Ok(ExitCode::SUCCESS)
                     }
-                    Reply::Refused { reason } => bail!("the office refused: {reason}"),
                     other => bail!("unexpected reply: {other:?}"),
                 }
             }
         }
     })
+}
+
+/// One request to the office for a command; a refusal is an error that says why.
+async fn ask_office(link: &Link, request: impl FnOnce(Caller) -> Request) -> Result<Reply> {
+    let c = Client::connect(zenoh_connect(link)?, &link.yard, link.key()).await?;
+    let r = c.ask(&request(c.caller()), Duration::from_secs(15)).await;
+    c.close().await;
+    match r? {
+        Reply::Refused { reason } => bail!("the office refused: {reason}"),
+        reply => Ok(reply),
+    }
 }
 
 /// Mission files, or a delivery note and its template, as plates for the queue; each checked
