@@ -182,6 +182,16 @@ async fn work(
             })
             .await;
         match reply {
+            Ok(Reply::Assigned(a)) if link.cfg.cache.join("runs").join(&a.run_id).exists() => {
+                // Given again a run this crawler has driven already: the office has not yet
+                // recorded its upload (refused or not yet through). A run folder is never reused;
+                // the upload is tried again until the office has it.
+                eprintln!(
+                    "{}: {} was driven here already; waiting for its upload to be recorded",
+                    link.cfg.name, a.run_id
+                );
+                tokio::time::sleep(Duration::from_secs(5)).await;
+            }
             Ok(Reply::Assigned(a)) => {
                 eprintln!(
                     "{}: inspecting {} ({})",
@@ -207,14 +217,6 @@ async fn run_one(
 ) -> Result<(), YardError> {
     let cache = &link.cfg.cache;
     let dir = cache.join("runs").join(&a.run_id);
-    if dir.exists() {
-        // The office gave this run again (its reply to us was lost after we started): what was
-        // recorded stays; the run that follows is under a folder of its own.
-        return Err(YardError::Io(format!(
-            "{}: exists already; a run folder is never reused",
-            dir.display()
-        )));
-    }
     let mission = cache.join("runs").join(format!("{}.yaml", a.run_id));
     std::fs::write(&mission, &a.mission_yaml)
         .map_err(|e| YardError::Io(format!("{}: {e}", mission.display())))?;
