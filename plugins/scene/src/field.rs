@@ -37,7 +37,9 @@ pub const FIELD_WIDTH: usize = 2048;
 pub const FIELD_ROWS: usize = 512;
 /// Cells along each side of the hole mask (a power of two; it tiles the plate every 2 m, and
 /// packed a bit a cell it stays in the first-level cache, which the per-pixel look-up needs).
-pub const HOLE_CELLS: usize = 512;
+pub const HOLE_CELLS: usize = 1 << HOLE_BITS;
+/// log₂ of [`HOLE_CELLS`]: a cell's bit index is its row shifted by it, plus its column.
+pub const HOLE_BITS: usize = 9;
 /// Side of one cell of the hole mask on the plate, m.
 pub const HOLE_CELL: f64 = 0.004;
 

@@ -10,7 +10,7 @@
 //! rows, and only the few pixels about them are touched again (bleeding, occlusion, mixed
 //! pixels). Every buffer is reused: no allocation per frame once warm.
 
-use crate::field::{self, FIELD_ROWS, FIELD_UNIT, FIELD_WIDTH, HOLE_CELL, HOLE_CELLS};
+use crate::field::{self, FIELD_ROWS, FIELD_UNIT, FIELD_WIDTH, HOLE_BITS, HOLE_CELL, HOLE_CELLS};
 use crate::profile::Profile;
 use crate::{BASELINE, Rng, Scene, Shot};
 use planner_sdk::math::{Point2, Rotation3, Vector3};
@@ -223,7 +223,7 @@ struct Row<'a> {
 
 /// The row pass's two loops: geometry (label, hit, exact depth), then error, dropout and
 /// quantisation. Written once and compiled twice, for any x86-64 and for AVX2 (twice the
-/// lanes), chosen when the row is rendered.
+/// lanes), chosen when the row is rendered. Returns the row's run of plate pixels.
 #[inline(always)]
 fn row_kernel(
     f: &Frame,
@@ -232,17 +232,17 @@ fn row_kernel(
     cells: &mut [u32],
     zs: &mut [f32],
     out: &mut [u16],
-) {
+) -> std::ops::Range<usize> {
     let w = r.cols.len();
     let (cols, bits, corr, white) = (&r.cols[..w], &r.bits[..w], &r.corr[..w], &r.white[..w]);
     let (label, cells, zs) = (&mut label[..w], &mut cells[..w], &mut zs[..w]);
     let out = &mut out[..w];
-    match (f.radius > 0.0 || f.q != 0.0, f.holes) {
+    let plate = match (f.radius > 0.0 || f.q != 0.0, f.holes) {
         (true, true) => geometry_row::<true, true>(f, r.v, cols, label, cells, zs),
         (true, false) => geometry_row::<true, false>(f, r.v, cols, label, cells, zs),
         (false, true) => geometry_row::<false, true>(f, r.v, cols, label, cells, zs),
         (false, false) => geometry_row::<false, false>(f, r.v, cols, label, cells, zs),
-    }
+    };
     let [c0, c1, c2] = r.dropout;
     let unit = 1.0 / 65536.0;
     for u in 0..w {
@@ -257,6 +257,7 @@ fn row_kernel(
         );
         out[u] = if kept { q } else { 0 };
     }
+    plate
 }
 
 /// [`row_kernel`] for CPUs with AVX2.
@@ -272,11 +273,12 @@ unsafe fn row_avx2(
     cells: &mut [u32],
     zs: &mut [f32],
     out: &mut [u16],
-) {
+) -> std::ops::Range<usize> {
     row_kernel(f, r, label, cells, zs, out)
 }
 
-/// The geometry of one row: label, hit and exact depth of every pixel.
+/// The geometry of one row: label, hit and exact depth of every pixel. Returns the span from
+/// its first plate pixel to its last (empty when it has none).
 #[inline(always)]
 fn geometry_row<const SHAPED: bool, const HOLES: bool>(
     f: &Frame,
@@ -285,7 +287,7 @@ fn geometry_row<const SHAPED: bool, const HOLES: bool>(
     label: &mut [u8],
     cells: &mut [u32],
     zs: &mut [f32],
-) {
+) -> std::ops::Range<usize> {
     let w = cols.len();
     let (label, cells, zs) = (&mut label[..w], &mut cells[..w], &mut zs[..w]);
     let (ox, oy) = f.hole_offset;
@@ -296,16 +298,26 @@ fn geometry_row<const SHAPED: bool, const HOLES: bool>(
         // SAFETY: `c` is finite and within ±10⁶ (a NaN yields a bound): it fits an i32.
         unsafe { c.to_int_unchecked::<i32>() }
     };
+    // The span as min and max reductions over the row, which vectorise with the rest.
+    let (mut first, mut last) = (w as u32, 0u32);
     for u in 0..w {
         let hit = f.hit_with::<SHAPED>(f.ray(cols[u], v));
         zs[u] = if hit.on { hit.plate } else { hit.floor };
         label[u] = hit.on as u8;
-        // The hit's cell of the hole mask, as the bit index the holes pass reads.
+        first = first.min(if hit.on { u as u32 } else { w as u32 });
+        last = last.max(if hit.on { u as u32 + 1 } else { 0 });
+        // The hit's cell of the hole mask, as the bit index the holes pass reads. Wrapping
+        // arithmetic and a shift: the mask keeps the result in range, and an overflow check
+        // (on in test builds) would keep this loop from vectorising.
         if HOLES {
-            cells[u] =
-                (((cell(hit.y) + oy) & m) * HOLE_CELLS as i32 + ((cell(hit.x) + ox) & m)) as u32;
+            let (cx, cy) = (
+                cell(hit.x).wrapping_add(ox) & m,
+                cell(hit.y).wrapping_add(oy) & m,
+            );
+            cells[u] = ((cy << HOLE_BITS) | cx) as u32;
         }
     }
+    first as usize..(last as usize).max(first as usize)
 }
 
 impl Renderer {
@@ -524,28 +536,32 @@ impl Renderer {
             dropout,
         };
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
+        let plate = if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has just been found to have AVX2.
-            unsafe { row_avx2(f, &row, label, cells, zs, out) };
+            unsafe { row_avx2(f, &row, label, cells, zs, out) }
         } else {
-            row_kernel(f, &row, label, cells, zs, out);
-        }
+            row_kernel(f, &row, label, cells, zs, out)
+        };
         #[cfg(not(target_arch = "x86_64"))]
-        row_kernel(f, &row, label, cells, zs, out);
+        let plate = row_kernel(f, &row, label, cells, zs, out);
         if let Some((_, mask)) = self.holes.as_ref().filter(|_| f.holes) {
             // Blobs of the plate surface that return no depth, fixed to the plate (the row
-            // loop gave each pixel its cell). A blob spans many pixels: a look-up serves four.
+            // loop gave each pixel its cell). A blob spans many pixels: a look-up serves four,
+            // at columns that are multiples of four, only where the row meets the plate.
             let mask = &mask[..HOLE_CELLS * HOLE_CELLS / 8];
             let cells = &self.cells[..w];
-            for u in (0..w).step_by(4) {
+            let mut u = plate.start & !3;
+            while u < plate.end {
                 let c = cells[u] as usize;
                 if mask[c >> 3] >> (c & 7) & 1 != 0 {
-                    for i in u..(u + 4).min(w) {
-                        if label[i] == PLATE {
-                            out[i] = 0;
+                    let end = (u + 4).min(w);
+                    for (o, &l) in out[u..end].iter_mut().zip(&label[u..end]) {
+                        if l == PLATE {
+                            *o = 0;
                         }
                     }
                 }
+                u += 4;
             }
         }
         if profile.specular > 0.0 {
