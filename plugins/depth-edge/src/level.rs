@@ -293,10 +293,16 @@ pub fn level(
             continue;
         }
         let off = -nrm.dot(&p1.coords);
+        // A hypothesis is a plate top and the floor one thickness below it, scored by the
+        // samples either explains: a plane tilted across the edge, through the plate near the
+        // crawler and the floor further off, catches strips of both but explains neither.
         let inliers = samples
             .iter()
             .step_by(3)
-            .filter(|(p, band)| (nrm.dot(&p.coords) + off).abs() <= *band)
+            .filter(|(p, band)| {
+                let d = nrm.dot(&p.coords) + off;
+                d.abs() <= *band || (d + thickness).abs() <= *band
+            })
             .count()
             * 3;
         if best.is_none_or(|(bi, _, _)| inliers > bi) {
@@ -574,5 +580,39 @@ mod tests {
             "plate plane put at {} m",
             lv.plate_z
         );
+    }
+
+    #[test]
+    fn near_the_edge_ahead_the_floor_beyond_it_does_not_tilt_the_plate() {
+        // Half a metre before the edge ahead the floor beyond it fills most of the lower image:
+        // a plane tilted through the plate near the crawler and the floor further off once
+        // caught as many samples as the plate and turned the levelled pitch by 5°.
+        let scene = Scene::flat(2.0, 1.0, 0.012);
+        let k = Intrinsics::D435_848X480;
+        let profile = planner_scene::profile::by_name("steel-240lux").unwrap();
+        let mut worst: f64 = 0.0;
+        for i in 0..60u64 {
+            let ahead = 0.42 + 0.002 * i as f64;
+            let shot = Shot {
+                pose: Pose2::new(2.0 - ahead, 0.2, 0.0),
+                mount: mount(),
+                intrinsics: k,
+            };
+            let mut data = Vec::new();
+            Renderer::new(i).render(&scene, &shot, &profile, &mut data);
+            let frame = DepthFrame {
+                data: &data,
+                intrinsics: &k,
+                time_s: 0.0,
+            };
+            let lv = level(&frame, &mount(), 0.012, &Config::default(), &mut Vec::new()).unwrap();
+            worst = worst.max((lv.pitch - mount().pitch).abs().to_degrees());
+            assert!(
+                lv.plate_z.abs() < 2e-3,
+                "{ahead} m ahead: plate at {} m",
+                lv.plate_z
+            );
+        }
+        assert!(worst < 0.3, "levelled pitch off by up to {worst:.2}°");
     }
 }

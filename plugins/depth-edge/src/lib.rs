@@ -389,10 +389,16 @@ impl DepthEdge {
                     (Some(a), Some(b)) => (a.min(b) as usize)..((a.max(b) as usize + 1).min(w)),
                     _ => 0..0,
                 };
+                // Only the segments before the raster's end (shortened near the edge ahead):
+                // the rows scanned reach a little further off the axis, and a segment there
+                // would take the plate's corner for its edge.
+                let segment = cfg.segment_mm / 1000.0;
                 let r = paper::ParallelRaster {
                     x0,
-                    segment: cfg.segment_mm / 1000.0,
-                    segments: cfg.segments,
+                    segment,
+                    segments: cfg
+                        .segments
+                        .min(((x1 - x0) / segment).floor().max(0.0) as usize),
                     section: cfg.section_mm / 1000.0,
                     sections: cfg.sections,
                     side,

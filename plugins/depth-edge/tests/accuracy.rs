@@ -230,3 +230,58 @@ fn noise_free_frames_give_the_edge_line_within_half_a_millimetre() {
         rmse(&skew).to_degrees()
     );
 }
+
+/// The paper's raster approaching the edge ahead (the end of its dynamic test: 0.4 m from it):
+/// shortened to end 20 mm before that edge, it must not take in segments beyond, where the plate's
+/// corner lies (one such segment had put the edge 37 mm off at 0.45 m).
+#[test]
+fn the_papers_raster_shortened_before_the_edge_ahead_stays_on_the_plate() {
+    use planner_sdk::{DepthFrame, EdgeEstimate, LocalizationContext, Localizer};
+    let scene = paper_scene();
+    let p = profile_named("steel-240lux");
+    let mount = nominal_mount();
+    for ahead in [1.4, 0.9, 0.7, 0.55, 0.5, 0.45] {
+        let mut loc = localizer(Mode::Paper);
+        let mut errors = Vec::new();
+        for seed in 0..20u64 {
+            let shot = Shot {
+                pose: Pose2::new(2.0 - ahead, 0.2, 0.0),
+                mount,
+                intrinsics: Intrinsics::D435_848X480,
+            };
+            let mut data = Vec::new();
+            Renderer::new(seed).render(&scene, &shot, &p, &mut data);
+            // As in a run: the previous frame's estimate tells where the edge ahead is.
+            let previous = EdgeEstimate {
+                edge_side: EdgeSide::Right,
+                parallel_distance: 0.2,
+                skew: 0.0,
+                perpendicular_distance: Some(ahead),
+                quality: Default::default(),
+            };
+            let frame = DepthFrame {
+                data: &data,
+                intrinsics: &shot.intrinsics,
+                time_s: 0.0,
+            };
+            let ctx = LocalizationContext {
+                mount: &mount,
+                plate_thickness: 0.012,
+                edge_side: EdgeSide::Right,
+                raster_start: None,
+                previous: Some(&previous),
+            };
+            if let Localization::Estimate(e) = loc.localize(&frame, &ctx).unwrap() {
+                errors.push(e.parallel_distance - 0.2);
+            }
+        }
+        let worst = errors.iter().fold(0f64, |a, e| a.max(e.abs())) * 1e3;
+        assert!(
+            errors.len() >= 15,
+            "{ahead} m ahead: {} of 20 answered",
+            errors.len()
+        );
+        // A shorter raster projects its noise further: a few millimetres, not centimetres.
+        assert!(worst <= 10.0, "{ahead} m ahead: worst {worst:.1} mm");
+    }
+}

@@ -146,7 +146,9 @@ pub const PROFILES: [Profile; 12] = [
         specular: 0.0,
         max_range: 6.0,
         stereo: Stereo {
-            fattening_jitter_px: 3.0,
+            // 3.5 px: refitted once the levelling no longer took a tilted plane across an edge
+            // for the plate (that had made the paper mode look worse here than it is).
+            fattening_jitter_px: 3.5,
             hole_fraction: 0.01,
             ..STEEL
         },
