@@ -1,5 +1,6 @@
-//! The paper's tests reproduced: the dynamic test's target with fusion on, and the static
-//! table printed by the command line with the paper's figures beside ours.
+//! The paper's tests reproduced: the dynamic test's target with fusion on, the paper's own
+//! algorithm's errors driving, and the static table printed by the command line with the paper's
+//! figures beside ours.
 
 use planner_depth_edge::Mode;
 use planner_exec::eval;
@@ -25,6 +26,54 @@ fn dynamic_test_holds_200_mm_within_3_mm_with_fusion() {
             "seed {seed}: fused {ours:?} vs raw {raw:?}"
         );
     }
+}
+
+/// The paper's own algorithm driving Section IV.B's metre on the calibrated steel profile: it
+/// completes, its skew error is the paper's (0.49°, to which the camera's shake while driving is
+/// fitted) and its edge error, which nothing was fitted to, the paper's 4.6 mm, each within ±30 %.
+#[test]
+fn the_papers_algorithm_drives_the_dynamic_test_with_the_papers_errors() {
+    let rows: Vec<_> = (1..=3)
+        .map(|seed| eval::dynamic_test(Mode::Paper, FusionMode::Off, seed, &work("paper")))
+        .collect();
+    assert!(rows.iter().all(|r| r.completed), "{rows:?}");
+    let mean = |f: &dyn Fn(&eval::DynamicRow) -> f64| rows.iter().map(f).sum::<f64>() / 3.0;
+    let (skew, edge) = (mean(&|r| r.skew_rmse_deg), mean(&|r| r.edge_rmse_mm));
+    assert!(
+        (skew / 0.49 - 1.0).abs() <= 0.3,
+        "skew RMSE {skew:.2}° {rows:?}"
+    );
+    assert!(
+        (edge / 4.6 - 1.0).abs() <= 0.3,
+        "edge RMSE {edge:.1} mm {rows:?}"
+    );
+}
+
+/// Table 4 on the calibrated profiles, by the paper's own algorithm: at 240 lux its edge RMSE
+/// within ±30 % of the paper's 3.7 mm and its skew within a factor of 2 of 0.10°; across the
+/// lighting, the paper's order of edge errors (2 lux worst, then paper at 210 lux, then steel at
+/// 240, 1708 and 886 lux).
+#[test]
+fn the_papers_algorithm_gives_table_4_on_the_calibrated_profiles() {
+    let edge = |name: &str| {
+        let p = planner_scene::profile::by_name(name).unwrap();
+        eval::static_protocol(&p, Mode::Paper, 1)
+    };
+    let at240 = edge("steel-240lux");
+    assert!((at240.edge_mm / 3.7 - 1.0).abs() <= 0.3, "{at240:?}");
+    assert!((0.05..=0.2).contains(&at240.skew_deg), "{at240:?}");
+    let order = [
+        "steel-2lux",
+        "paper-210lux",
+        "steel-240lux",
+        "steel-1708lux",
+        "steel-886lux",
+    ];
+    let errors: Vec<f64> = order.iter().map(|n| edge(n).edge_mm).collect();
+    assert!(
+        errors.windows(2).all(|w| w[0] > w[1]),
+        "{order:?}: {errors:?}"
+    );
 }
 
 #[test]

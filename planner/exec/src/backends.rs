@@ -156,6 +156,7 @@ pub fn world(m: &Mission) -> World {
         camera_offset_error: s.camera_offset_error,
         edge_radius: s.edge_radius,
         bow: s.bow,
+        vibration: s.vibration,
         intrinsics: m.crawler.camera.intrinsics,
         profile,
         blank_frames_after: s.blank_frames_after,

@@ -231,6 +231,10 @@ pub struct SimulationFile {
     /// Bow along the plate's length: its middle this far above the line between its ends, mm
     /// (default 0; negative sags).
     pub bow_mm: Option<f64>,
+    /// The camera's shake while driving: each frame's yaw, pitch and roll off the mount by this
+    /// much, degrees (standard deviation per axis, drawn per frame; default 0.23, fitted to the
+    /// paper's skew error driving, Section IV.B; 0 for none).
+    pub vibration_deg: Option<f64>,
     /// Right motor faster than left, percent (default 1).
     pub motor_mismatch_percent: Option<f64>,
     /// Standard deviation of wheel slip per tick, percent (default 0.5).

@@ -79,6 +79,8 @@ pub struct Simulation {
     pub edge_radius: Real,
     /// Bow along the plate's length, m.
     pub bow: Real,
+    /// The camera's shake while driving, radians (standard deviation per axis and frame).
+    pub vibration: Real,
     /// Right motor faster than left, fraction.
     pub motor_mismatch: Real,
     /// Wheel slip standard deviation, fraction.

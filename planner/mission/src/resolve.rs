@@ -684,6 +684,13 @@ fn simulation(f: file::SimulationFile, plate: &Plate, c: &mut Checker<'_>) -> Si
         (100.0, true),
         "mm",
     );
+    let vibration = c.within(
+        "simulation.vibration_deg",
+        f.vibration_deg.unwrap_or(DEFAULT_VIBRATION_DEG),
+        (0.0, true),
+        (5.0, true),
+        "degrees",
+    );
     let mismatch = c.within(
         "simulation.motor_mismatch_percent",
         f.motor_mismatch_percent.unwrap_or(1.0),
@@ -747,6 +754,7 @@ fn simulation(f: file::SimulationFile, plate: &Plate, c: &mut Checker<'_>) -> Si
         camera_offset_error: mm(offset),
         edge_radius: mm(radius),
         bow: mm(bow),
+        vibration: vibration.to_radians(),
         motor_mismatch: mismatch / 100.0,
         slip: slip / 100.0,
         thickness_variation: mm(variation),
@@ -772,6 +780,11 @@ fn start_unix_ns(text: Option<&str>, c: &mut Checker<'_>) -> u64 {
         }
     }
 }
+
+/// The simulated camera's shake while driving, degrees per axis and frame: fitted so that the
+/// paper's own algorithm (`mode: paper`) on the calibrated steel profile gives the skew error the
+/// paper measured driving (0.49° RMSE, Section IV.B) against 0.10° standing (Table 4).
+pub const DEFAULT_VIBRATION_DEG: f64 = 0.23;
 
 /// When a simulated run starts unless its mission says.
 pub const DEFAULT_SIM_START: &str = "2026-01-01T00:00:00Z";

@@ -131,6 +131,10 @@ pub struct WorldConfig {
     pub edge_radius: Real,
     /// Bow along the plate's length, m.
     pub bow: Real,
+    /// The camera's shake while the crawler drives: each frame's yaw, pitch and roll off the
+    /// mount by this much (standard deviation, radians, each axis), drawn anew per frame; none
+    /// standing still.
+    pub vibration: Real,
     /// Depth stream.
     pub intrinsics: Intrinsics,
     /// Depth noise profile.
@@ -177,6 +181,7 @@ impl WorldConfig {
             camera_offset_error: 0.0,
             edge_radius: 0.0,
             bow: 0.0,
+            vibration: 0.0,
             intrinsics: Intrinsics::D435_848X480,
             profile: Profile::EXACT,
             blank_frames_after: None,
@@ -193,6 +198,11 @@ pub struct World {
     time: Real,
     wheel_turns: (Real, Real),
     rng: Rng,
+    /// The camera's shake, drawn apart from the drive's slip so that adding it leaves the
+    /// crawler's own motion as it was.
+    shake: Rng,
+    /// Whether the last step moved the crawler (the camera shakes only then).
+    moving: bool,
     renderer: Renderer,
 }
 
@@ -209,6 +219,8 @@ impl World {
             time: 0.0,
             wheel_turns: (0.0, 0.0),
             rng: Rng::new(cfg.seed),
+            shake: Rng::new(cfg.seed ^ 0x5EED_5A4E),
+            moving: false,
             renderer: Renderer::new(cfg.seed ^ 0xC0FF_EE00),
             cfg,
         }
@@ -258,6 +270,7 @@ impl World {
         self.pose.x += ds * mid.cos();
         self.pose.y += ds * mid.sin();
         self.pose.heading += dpsi;
+        self.moving = ds.abs() > 1e-7 || dpsi.abs() > 1e-7;
         self.time += dt;
     }
 
@@ -267,7 +280,9 @@ impl World {
     }
 
     /// Holds still (time passes without motion is the executor's business).
-    pub fn hold(&mut self) {}
+    pub fn hold(&mut self) {
+        self.moving = false;
+    }
 
     /// Cumulative encoder counts (quantised).
     pub fn encoders(&self) -> EncoderCounts {
@@ -291,6 +306,12 @@ impl World {
             roll: self.cfg.mount.roll + self.cfg.roll_error,
             ..self.cfg.mount
         };
+        if self.cfg.vibration > 0.0 && self.moving {
+            let s = self.cfg.vibration;
+            mount.yaw += s * self.shake.normal();
+            mount.pitch += s * self.shake.normal();
+            mount.roll += s * self.shake.normal();
+        }
         mount.position.y += self.cfg.camera_offset_error;
         let shot = Shot {
             pose: self.pose,
@@ -438,6 +459,47 @@ mod tests {
             (0.4 / (std::f64::consts::TAU * 0.03) * 1024.0_f64).floor() as i64
         );
         assert_eq!(e.left, e.right);
+    }
+
+    #[test]
+    fn the_camera_shakes_only_while_driving_and_leaves_the_drive_as_it_was() {
+        let shaken = WorldConfig {
+            vibration: 0.23f64.to_radians(),
+            slip: 0.005,
+            profile: planner_scene::profile::by_name("steel-240lux").unwrap(),
+            ..cfg()
+        };
+        let still = WorldConfig {
+            vibration: 0.0,
+            ..shaken.clone()
+        };
+        let (mut a, mut b) = (World::new(shaken), World::new(still));
+        let (mut fa, mut fb) = (Vec::new(), Vec::new());
+        let frames = |a: &mut World, b: &mut World, fa: &mut Vec<u16>, fb: &mut Vec<u16>| {
+            a.render(0.0, fa);
+            b.render(0.0, fb);
+            fa != fb
+        };
+        assert!(
+            !frames(&mut a, &mut b, &mut fa, &mut fb),
+            "standing: no shake"
+        );
+        let drive = WheelSpeeds {
+            left: 0.04,
+            right: 0.04,
+        };
+        let mut differ = 0;
+        for _ in 0..10 {
+            a.step(drive, 0.1);
+            b.step(drive, 0.1);
+            assert_eq!(a.pose(), b.pose(), "the shake does not move the crawler");
+            differ += usize::from(frames(&mut a, &mut b, &mut fa, &mut fb));
+        }
+        assert_eq!(differ, 10, "driving: every frame shaken");
+        // Held still, it stops (the frames themselves now differ in their noise: the
+        // renderer's draws at an edge depend on where the edge was).
+        a.hold();
+        assert!(!a.moving, "held: no shake");
     }
 
     #[test]
