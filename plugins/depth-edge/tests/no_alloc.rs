@@ -8,29 +8,8 @@ use common::*;
 use planner_depth_edge::Mode;
 use planner_scene::Renderer;
 use planner_sdk::{DepthFrame, EdgeSide, Intrinsics, Localization, LocalizationContext, Localizer};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "../../scene/tests/counting/mod.rs"]
+mod counting;
 
 #[test]
 fn steady_state_localization_does_not_allocate() {
@@ -74,10 +53,10 @@ fn steady_state_localization_does_not_allocate() {
     run(&mut loc, &frames[1].0, &mut previous);
     previous = None;
     run(&mut loc, &frames[1].0, &mut previous);
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = counting::allocations();
     for (data, _) in &frames[2..] {
         run(&mut loc, data, &mut previous);
     }
-    let tracked = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    let tracked = counting::allocations() - before;
     assert_eq!(tracked, 0, "{tracked} allocations in 4 steady-state frames");
 }

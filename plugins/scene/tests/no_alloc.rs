@@ -5,29 +5,7 @@
 
 use planner_scene::{Profile, Renderer, Scene, paper_plate, placements, profile, reference_mount};
 use planner_sdk::{EdgeSide, Intrinsics};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+mod counting;
 
 #[test]
 fn steady_state_rendering_does_not_allocate() {
@@ -57,11 +35,11 @@ fn steady_state_rendering_does_not_allocate() {
             let mut out = Vec::new();
             // Warm-up: the profile's fields and the buffers.
             r.render(scene, &shots[0].shot, p, &mut out);
-            let before = ALLOCATIONS.load(Ordering::Relaxed);
+            let before = counting::allocations();
             for s in &shots {
                 r.render(scene, &s.shot, p, &mut out);
             }
-            let made = ALLOCATIONS.load(Ordering::Relaxed) - before;
+            let made = counting::allocations() - before;
             assert_eq!(
                 made,
                 0,
