@@ -52,6 +52,8 @@ fn assert_completed(mission: &str) {
         "{}",
         t["cross_track_error_mm"]
     );
+    // A whole run's folder is hundreds of megabytes (its recording): not left behind.
+    let _ = std::fs::remove_dir_all(&out);
 }
 
 #[test]

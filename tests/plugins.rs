@@ -188,6 +188,8 @@ fn the_example_plugin_drives_a_full_simulated_run_from_its_library() {
             .unwrap()
             < 3.0
     );
+    // A whole run's folder is hundreds of megabytes (its recording): cleared, not left behind.
+    run_dir("median");
     // Its configuration errors come back with its name.
     let m = example_mission("  plugin: median-edge\n  config: {window: 4}", "median-bad");
     let (o, _) = run(&m, "median-bad");
