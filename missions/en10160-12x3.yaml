@@ -24,10 +24,14 @@ localization:
   # A body line 1.3 m from the nearer edge puts the raster 1.4–2 m ahead, where an image row
   # spans 2–3 cm of plate: under 30 rows in all. A 40 mm step stands far out of the noise
   # there, so fewer edge points than the default 40 will do.
+  # Single frames there pin the edge to some tens of millimetres (each says how well: its
+  # standard error) and two in five are refused as no evidence; the fusion weighs what they
+  # say, and holds the line to a few millimetres (measured: 2.4 mm RMS at 1.3 m).
   config: {min_edge_points: 20}
-  # Such a leg's raster starts 1.24 m ahead: its last 1.2 m before the edge ahead (where the
-  # stop is) are driven on odometry and the fused heading.
-  max_dead_reckoning_mm: 1500
+  # Such a leg's raster starts 1.42 m ahead and needs most of its 0.6 m: its last 1.9 m before
+  # the edge ahead (where the stop is, on the edge ahead seen) are driven on odometry and the
+  # fused heading.
+  max_dead_reckoning_mm: 2000
 
 probe:
   plugin: sim-ut
@@ -45,3 +49,8 @@ start:
   edge: south
   offset_mm: 250
   distance_to_edge_ahead_mm: 11500
+
+safety:
+  # On the far body lines a run of refused frames is no fault: 4 s is 160 mm of travel on
+  # odometry and the fused heading.
+  stop_after_refused_frames: 40

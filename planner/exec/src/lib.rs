@@ -65,6 +65,25 @@ const MOST_FRAMES_REFUSED: Real = 0.5;
 /// parallel-edge raster (180 mm of raster plus 20 mm short of the edge: nearer, a left edge's
 /// rows fall towards the image's left band and a thick plate's corner hides the floor), m.
 const BLIND_MARGIN: Real = 0.2;
+/// Share of its image rows a raster shortened before the edge ahead must keep to be expected
+/// to answer: a far raster's rows are sparse and evenly spread, so there the blind stretch is
+/// longer than [`BLIND_MARGIN`].
+const BLIND_ROWS: Real = 0.8;
+
+/// Where, before the edge ahead, the parallel-edge raster from `raster_start` no longer keeps
+/// enough of itself to answer: distance to the edge ahead, m.
+fn blind_from(plan: &Plan, raster_start: Real) -> Real {
+    let loc = &plan.mission.localization;
+    let view = planner_plan::view::View::new(&plan.mission.crawler.camera);
+    let full = view.rows(raster_start, raster_start + loc.raster_length);
+    let mut kept = BLIND_MARGIN - 0.02;
+    while kept < loc.raster_length
+        && view.rows(raster_start, raster_start + kept) < BLIND_ROWS * full
+    {
+        kept += 0.01;
+    }
+    raster_start + 0.02 + kept
+}
 
 /// Frames a resumption waits, standing, for the fix that shows where the crawler is.
 const RELOCALIZE_FRAMES: usize = 20;
@@ -387,6 +406,8 @@ struct LegFrame {
     target: Real,
     /// Localize against it (with this raster start), or dead-reckon.
     localize: Option<Real>,
+    /// Distance to the edge ahead within which refusals are expected ([`blind_from`]), m.
+    blind_from: Real,
 }
 
 fn wrap(a: Real) -> Real {
@@ -421,6 +442,7 @@ impl LegFrame {
                 side,
                 target: offset,
                 localize: Some(raster_start),
+                blind_from: blind_from(plan, raster_start),
             },
             Guidance::Odometry { .. } => LegFrame {
                 travel: t,
@@ -430,6 +452,7 @@ impl LegFrame {
                 side: t.side_of(lo).unwrap_or(EdgeSide::Right),
                 target: cross,
                 localize: None,
+                blind_from: 0.0,
             },
         }
     }
@@ -1273,9 +1296,7 @@ impl Runner<'_> {
             self.blind.drive(0.5 * (dl + dr));
         }
         let (meas, refused) = self.localize(lf, fusion, n)?;
-        let blind = lf
-            .localize
-            .is_some_and(|start| fusion.state().s < start + BLIND_MARGIN);
+        let blind = lf.localize.is_some() && fusion.state().s < lf.blind_from;
         if lf.localize.is_some() && !blind && (meas.is_some() || refused.is_some()) {
             self.sighted.0 += 1;
             self.sighted.1 += usize::from(refused.is_some());

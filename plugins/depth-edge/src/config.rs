@@ -64,6 +64,12 @@ pub struct Config {
     pub min_ahead_points: usize,
     /// Largest RMS residual of the edge line, mm.
     pub max_line_residual_mm: f64,
+    /// Robust mode: largest standard error of the distance to the followed edge, mm, beyond
+    /// which the frame is refused as no evidence at all. Every answer carries its standard
+    /// errors and stays within 4 of them of the truth (measured on the calibrated profiles:
+    /// within 20 mm wherever they are under 5 mm); a body line a metre off the edge has
+    /// single frames good to some tens of millimetres, which the fusion weighs as such.
+    pub max_edge_sigma_mm: f64,
     /// Largest fraction of pixels with no depth in the scanned region.
     pub max_missing_fraction: f64,
     /// Least fraction of edge points that must agree with the line.
@@ -95,6 +101,7 @@ impl Default for Config {
             min_edge_points: 40,
             min_ahead_points: 20,
             max_line_residual_mm: 3.0,
+            max_edge_sigma_mm: 60.0,
             max_missing_fraction: 0.3,
             min_inlier_fraction: 0.6,
             edge_bleed: crate::EdgeBleed::default(),
@@ -129,6 +136,7 @@ impl Config {
             ("max_range_mm", self.max_range_mm),
             ("max_tilt_deg", self.max_tilt_deg),
             ("max_line_residual_mm", self.max_line_residual_mm),
+            ("max_edge_sigma_mm", self.max_edge_sigma_mm),
         ];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {

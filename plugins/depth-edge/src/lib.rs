@@ -470,6 +470,19 @@ impl DepthEdge {
                     Some(quality),
                 );
             }
+            if line.sigma_a > cfg.max_edge_sigma_mm / 1000.0 {
+                return refuse(
+                    format!(
+                        "edge distance not pinned: its standard error {:.1} mm > {:.1} mm \
+                         ({} edge points, residual {:.1} mm)",
+                        line.sigma_a * 1000.0,
+                        cfg.max_edge_sigma_mm,
+                        line.inliers,
+                        line.residual * 1000.0
+                    ),
+                    Some(quality),
+                );
+            }
             if line.a * side <= 0.0 {
                 return refuse(
                     format!("edge found on the wrong side (expected {})", ctx.edge_side),

@@ -220,3 +220,151 @@ fn a_left_edge_is_found_across_the_occluded_band_near_the_edge_ahead() {
         }
     }
 }
+
+/// Every answer says how well it pins the edge, and says it truly: on a 40 mm plate 12 × 3 m,
+/// from 0.3 m off the edge to a body line 1.3 m off (each raster where the planner starts it)
+/// and in the last 60 mm before the edge ahead where the raster is cut short, each answered
+/// frame's distance lies within 4 of its standard errors of the truth, and within 20 mm
+/// wherever that standard error is under 5 mm. Measured: error over standard error at most
+/// 3.6 (near the edge ahead), the standard error 0.7 mm at 0.3 m, 2.4 mm at 0.5 m, 6 mm at
+/// 0.7 m, 13 mm at 0.9 m, 23 mm at 1.1 m and about 50 mm at 1.3 m.
+#[test]
+fn every_answer_is_within_four_of_its_standard_errors_near_and_far() {
+    use planner_depth_edge::{Config, DepthEdge};
+    use planner_scene::{Renderer, Shot};
+    use planner_sdk::{
+        DepthFrame, EdgeEstimate, EstimateQuality, Intrinsics, Localization, LocalizationContext,
+        Localizer, Pose2,
+    };
+    let k = Intrinsics::D435_848X480;
+    let mount = nominal_mount();
+    let p = steel();
+    let mut r = Renderer::new(5);
+    let mut data = Vec::new();
+    let scene = Scene::flat(12.0, 3.0, 0.040);
+    let bleed = calibrate(&p, &paper_scene(), EdgeSide::Right);
+    // (lateral, raster start, distance to the edge ahead of the first frame, its step).
+    let cases = [
+        (0.3, 0.27, 6.0, 0.1),
+        (0.7, 0.70, 6.0, 0.1),
+        (1.1, 1.185, 6.0, 0.1),
+        (1.3, 1.42, 6.0, 0.1),
+        (0.25, 0.27, 0.30, -0.002),
+    ];
+    let (mut answered, mut tight, mut worst_ratio) = (0, 0, 0.0f64);
+    for (lateral, raster_start, ahead0, step) in cases {
+        let mut loc = DepthEdge::new(Config {
+            min_edge_points: 20,
+            edge_bleed: bleed,
+            ..Config::default()
+        });
+        for i in 0..30 {
+            let skew = ((i % 7) as f64 - 3.0) * 0.3f64.to_radians();
+            let ahead = ahead0 + step * i as f64;
+            let pose = Pose2::new(scene.length - ahead, lateral, skew);
+            let shot = Shot {
+                pose,
+                mount,
+                intrinsics: k,
+            };
+            r.render(&scene, &shot, &p, &mut data);
+            let previous = EdgeEstimate {
+                edge_side: EdgeSide::Right,
+                parallel_distance: lateral,
+                skew,
+                perpendicular_distance: (ahead < 2.0).then_some(ahead),
+                quality: EstimateQuality::default(),
+            };
+            let ctx = LocalizationContext {
+                mount: &mount,
+                plate_thickness: scene.thickness,
+                edge_side: EdgeSide::Right,
+                raster_start: Some(raster_start),
+                previous: Some(&previous),
+            };
+            let frame = DepthFrame {
+                data: &data,
+                intrinsics: &k,
+                time_s: 0.0,
+            };
+            if let Localization::Estimate(e) = loc.localize(&frame, &ctx).unwrap() {
+                let err = (e.parallel_distance - lateral).abs();
+                let sigma = e.quality.parallel_sigma;
+                let at = format!(
+                    "{lateral} m off, {ahead:.3} m from the edge ahead: {:.1} mm off, standard \
+                     error {:.1} mm",
+                    err * 1e3,
+                    sigma * 1e3
+                );
+                assert!(sigma > 0.0 && err <= 4.0 * sigma, "{at}");
+                if sigma < 0.005 {
+                    assert!(err <= 0.020, "{at}");
+                    tight += 1;
+                }
+                answered += 1;
+                worst_ratio = worst_ratio.max(err / sigma);
+            }
+        }
+    }
+    println!("{answered} answered, {tight} under 5 mm, worst error/sigma {worst_ratio:.2}");
+    assert!(
+        answered >= 100 && tight >= 30,
+        "{answered} answered, {tight} tight"
+    );
+}
+
+/// A frame that pins the edge worse than `max_edge_sigma_mm` is refused, saying so.
+#[test]
+fn a_frame_pinning_the_edge_worse_than_the_limit_is_refused() {
+    use planner_depth_edge::{Config, DepthEdge};
+    use planner_scene::{Renderer, Shot};
+    use planner_sdk::{
+        DepthFrame, Intrinsics, Localization, LocalizationContext, Localizer, Pose2,
+    };
+    let k = Intrinsics::D435_848X480;
+    let mount = nominal_mount();
+    let scene = Scene::flat(12.0, 3.0, 0.040);
+    let mut data = Vec::new();
+    Renderer::new(5).render(
+        &scene,
+        &Shot {
+            pose: Pose2::new(6.0, 0.7, 0.0),
+            mount,
+            intrinsics: k,
+        },
+        &steel(),
+        &mut data,
+    );
+    let frame = DepthFrame {
+        data: &data,
+        intrinsics: &k,
+        time_s: 0.0,
+    };
+    let ctx = LocalizationContext {
+        mount: &mount,
+        plate_thickness: scene.thickness,
+        edge_side: EdgeSide::Right,
+        raster_start: Some(0.70),
+        previous: None,
+    };
+    let sigma = match DepthEdge::new(Config::default())
+        .localize(&frame, &ctx)
+        .unwrap()
+    {
+        Localization::Estimate(e) => e.quality.parallel_sigma * 1e3,
+        Localization::Refused(r) => panic!("refused at the default limit: {}", r.reason),
+    };
+    let strict = Config {
+        max_edge_sigma_mm: 0.5 * sigma,
+        ..Config::default()
+    };
+    match DepthEdge::new(strict).localize(&frame, &ctx).unwrap() {
+        Localization::Refused(r) => assert!(
+            r.reason
+                .contains("edge distance not pinned: its standard error"),
+            "{}",
+            r.reason
+        ),
+        Localization::Estimate(e) => panic!("answered: {e:?}"),
+    }
+}
