@@ -69,7 +69,18 @@ fn the_papers_algorithm_gives_table_4_on_the_calibrated_profiles() {
         "steel-1708lux",
         "steel-886lux",
     ];
-    let errors: Vec<f64> = order.iter().map(|n| edge(n).edge_mm).collect();
+    // Over three seeds of 20 placements: one seed's 20 order the closest pairs (1708 and 886
+    // lux, 2.8 and 2.5 mm in Table 4) by chance.
+    let errors: Vec<f64> = order
+        .iter()
+        .map(|n| {
+            let p = planner_scene::profile::by_name(n).unwrap();
+            (1..=3)
+                .map(|seed| eval::static_protocol(&p, Mode::Paper, seed).edge_mm)
+                .sum::<f64>()
+                / 3.0
+        })
+        .collect();
     assert!(
         errors.windows(2).all(|w| w[0] > w[1]),
         "{order:?}: {errors:?}"

@@ -20,8 +20,28 @@ fn csv_rows(path: &Path) -> Vec<Vec<String>> {
         .unwrap()
         .lines()
         .skip(1)
-        .map(|l| l.split(',').map(String::from).collect())
+        .map(fields)
         .collect()
+}
+
+/// One CSV line's fields: a quoted field may hold commas and doubled quotes (a refusal's
+/// reason does).
+fn fields(line: &str) -> Vec<String> {
+    let (mut out, mut field, mut quoted) = (Vec::new(), String::new(), false);
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '"' if quoted && chars.peek() == Some(&'"') => {
+                field.push('"');
+                chars.next();
+            }
+            '"' => quoted = !quoted,
+            ',' if !quoted => out.push(std::mem::take(&mut field)),
+            c => field.push(c),
+        }
+    }
+    out.push(field);
+    out
 }
 
 /// The example mission with `simulation` settings replaced.

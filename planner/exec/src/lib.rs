@@ -65,21 +65,20 @@ const MOST_FRAMES_REFUSED: Real = 0.5;
 /// parallel-edge raster (180 mm of raster plus 20 mm short of the edge: nearer, a left edge's
 /// rows fall towards the image's left band and a thick plate's corner hides the floor), m.
 const BLIND_MARGIN: Real = 0.2;
-/// Share of its image rows a raster shortened before the edge ahead must keep to be expected
-/// to answer: a far raster's rows are sparse and evenly spread, so there the blind stretch is
-/// longer than [`BLIND_MARGIN`].
-const BLIND_ROWS: Real = 0.8;
+/// Image rows, per edge point the localizer needs, a raster shortened before the edge ahead
+/// must keep to be expected to answer (each row gives at most one point, and some rows none).
+const BLIND_ROWS: Real = 1.5;
 
 /// Where, before the edge ahead, the parallel-edge raster from `raster_start` no longer keeps
-/// enough of itself to answer: distance to the edge ahead, m.
+/// enough image rows to answer: distance to the edge ahead, m. Near the crawler the rows crowd
+/// and [`BLIND_MARGIN`] holds; a far raster's rows are sparse, and it needs most of its length.
 fn blind_from(plan: &Plan, raster_start: Real) -> Real {
-    let loc = &plan.mission.localization;
-    let view = planner_plan::view::View::new(&plan.mission.crawler.camera);
-    let full = view.rows(raster_start, raster_start + loc.raster_length);
+    let m = &plan.mission;
+    let view = planner_plan::view::View::new(&m.crawler.camera);
+    let need = BLIND_ROWS * m.localization.min_edge_points() as Real;
+    let length = m.localization.raster_length;
     let mut kept = BLIND_MARGIN - 0.02;
-    while kept < loc.raster_length
-        && view.rows(raster_start, raster_start + kept) < BLIND_ROWS * full
-    {
+    while kept < length && view.rows(raster_start, raster_start + kept) < need {
         kept += 0.01;
     }
     raster_start + 0.02 + kept
@@ -1886,6 +1885,26 @@ pub fn run(
 #[cfg(test)]
 mod tests {
     use super::Part;
+
+    /// Refusals are expected where the raster, cut short before the edge ahead, keeps too few
+    /// image rows for the localizer's edge points: near the crawler its rows crowd, and the
+    /// 200 mm a raster needs holds; far ahead they are sparse, and it is most of the raster.
+    #[test]
+    fn the_blind_stretch_before_the_edge_ahead_grows_with_the_rasters_distance() {
+        let m = planner_mission::load_str(
+            "plate: {id: P, length_mm: 2000, width_mm: 1000, thickness_mm: 12, material: steel}
+pattern: {preset: receipt-grid}
+start: {edge: south, offset_mm: 200, distance_to_edge_ahead_mm: 1400}",
+            std::path::Path::new("blind.yaml"),
+        )
+        .unwrap();
+        let plan = planner_plan::plan(&m);
+        let length = m.localization.raster_length;
+        let near = super::blind_from(&plan, 0.27) - 0.27;
+        let far = super::blind_from(&plan, 1.42) - 1.42;
+        assert!((near - super::BLIND_MARGIN).abs() < 1e-9, "{near}");
+        assert!(far > 0.6 * length && far <= length + 0.03, "{far}");
+    }
 
     #[test]
     fn a_parts_key_is_its_serde_name() {

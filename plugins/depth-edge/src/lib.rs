@@ -474,7 +474,7 @@ impl DepthEdge {
                 return refuse(
                     format!(
                         "edge distance not pinned: its standard error {:.1} mm > {:.1} mm \
-                         ({} edge points, residual {:.1} mm)",
+                         (from {} edge points with a residual of {:.1} mm)",
                         line.sigma_a * 1000.0,
                         cfg.max_edge_sigma_mm,
                         line.inliers,

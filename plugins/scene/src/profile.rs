@@ -146,9 +146,10 @@ pub const PROFILES: [Profile; 12] = [
         specular: 0.0,
         max_range: 6.0,
         stereo: Stereo {
-            // 3.5 px: refitted once the levelling no longer took a tilted plane across an edge
-            // for the plate (that had made the paper mode look worse here than it is).
-            fattening_jitter_px: 3.5,
+            // Fitted to Table 4's 8.0 mm for the paper's algorithm: 4 px gives 5.8–7.4 mm over
+            // seeds 1–4 (3.5 px gave 5.6–6.6, at or under white paper's on some seeds, where
+            // Table 4 has it 1.5 mm above). The robust mode refuses about half the frames here.
+            fattening_jitter_px: 4.0,
             hole_fraction: 0.01,
             ..STEEL
         },

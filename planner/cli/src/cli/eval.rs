@@ -148,7 +148,12 @@ pub fn run(a: Args) -> Result<ExitCode> {
             super::out(&format!(
                 "{:<30} {:>10} ± {:>4} mm {:>12} {:>8} mm {:>9}°",
                 // The paper's crawler averaged 194.3 mm from the edge for a 200 mm target.
-                "paper (Section IV.B, real)", -5.7, 5.0, "", 4.6, 0.49
+                "paper (Section IV.B, real)",
+                -5.7,
+                5.0,
+                "",
+                4.6,
+                0.49
             ))?;
             let _ = std::fs::remove_dir_all(&work);
         }
