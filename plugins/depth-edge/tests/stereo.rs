@@ -6,9 +6,73 @@
 mod common;
 
 use common::*;
-use planner_depth_edge::EdgeBleed;
-use planner_scene::{Profile, Scene, paper_plate, profile};
-use planner_sdk::EdgeSide;
+use planner_depth_edge::{Config, DepthEdge, EdgeBleed};
+use planner_scene::{Profile, Renderer, Scene, Shot, paper_plate, profile};
+use planner_sdk::{
+    DepthFrame, EdgeEstimate, EdgeSide, EstimateQuality, Intrinsics, Localization,
+    LocalizationContext, Localizer, Pose2,
+};
+
+/// The reference camera rendering `scene` with `profile` and handing each frame to a
+/// localizer, as a leg would: the edge on `side`, the raster from `raster_start`.
+struct Rig {
+    renderer: Renderer,
+    data: Vec<u16>,
+    scene: Scene,
+    profile: Profile,
+    side: EdgeSide,
+}
+
+impl Rig {
+    fn new(scene: Scene, profile: Profile, side: EdgeSide) -> Rig {
+        Rig {
+            renderer: Renderer::new(5),
+            data: Vec::new(),
+            scene,
+            profile,
+            side,
+        }
+    }
+
+    /// The frame seen from `pose`, localized by `loc` with the raster from `raster_start`,
+    /// `previous` (the truth's distances) as the last estimate when given.
+    fn localize(
+        &mut self,
+        loc: &mut DepthEdge,
+        pose: Pose2,
+        raster_start: Option<f64>,
+        previous: Option<(f64, f64, Option<f64>)>,
+    ) -> Localization {
+        let (k, mount) = (Intrinsics::D435_848X480, nominal_mount());
+        let shot = Shot {
+            pose,
+            mount,
+            intrinsics: k,
+        };
+        self.renderer
+            .render(&self.scene, &shot, &self.profile, &mut self.data);
+        let previous = previous.map(|(d, skew, ahead)| EdgeEstimate {
+            edge_side: self.side,
+            parallel_distance: d,
+            skew,
+            perpendicular_distance: ahead,
+            quality: EstimateQuality::default(),
+        });
+        let ctx = LocalizationContext {
+            mount: &mount,
+            plate_thickness: self.scene.thickness,
+            edge_side: self.side,
+            raster_start,
+            previous: previous.as_ref(),
+        };
+        let frame = DepthFrame {
+            data: &self.data,
+            intrinsics: &k,
+            time_s: 0.0,
+        };
+        loc.localize(&frame, &ctx).expect("no plugin fault")
+    }
+}
 
 const SEEDS: [u64; 2] = [1, 2];
 
@@ -157,52 +221,16 @@ fn the_per_pixel_stress_profiles_are_refused_or_within_20_mm() {
 /// plate run (4–7 px for 40 mm at 0.4–0.55 m), and the edge is still found on every frame.
 #[test]
 fn a_left_edge_is_found_across_the_occluded_band_near_the_edge_ahead() {
-    use planner_depth_edge::{Config, DepthEdge};
-    use planner_scene::{Renderer, Shot};
-    use planner_sdk::{
-        DepthFrame, EdgeEstimate, EstimateQuality, Intrinsics, Localization, LocalizationContext,
-        Localizer, Pose2,
-    };
-    let k = Intrinsics::D435_848X480;
-    let mount = nominal_mount();
-    let p = steel();
-    let mut r = Renderer::new(5);
-    let mut data = Vec::new();
     for thickness in [0.012, 0.040] {
-        let scene = Scene::flat(2.0, 1.0, thickness);
+        let mut rig = Rig::new(Scene::flat(2.0, 1.0, thickness), steel(), EdgeSide::Left);
         let mut loc = DepthEdge::new(Config {
             min_edge_points: 20,
             ..Config::default()
         });
         for (i, ahead) in [0.46, 0.50, 0.54, 0.58].into_iter().enumerate() {
             let (lateral, skew) = (0.214, (i as f64 - 1.5) * 0.2f64.to_radians());
-            let pose = Pose2::new(scene.length - ahead, scene.width - lateral, skew);
-            let shot = Shot {
-                pose,
-                mount,
-                intrinsics: k,
-            };
-            r.render(&scene, &shot, &p, &mut data);
-            let previous = EdgeEstimate {
-                edge_side: EdgeSide::Left,
-                parallel_distance: lateral,
-                skew: 0.0,
-                perpendicular_distance: Some(ahead),
-                quality: EstimateQuality::default(),
-            };
-            let ctx = LocalizationContext {
-                mount: &mount,
-                plate_thickness: thickness,
-                edge_side: EdgeSide::Left,
-                raster_start: None,
-                previous: Some(&previous),
-            };
-            let frame = DepthFrame {
-                data: &data,
-                intrinsics: &k,
-                time_s: 0.0,
-            };
-            match loc.localize(&frame, &ctx).unwrap() {
+            let pose = Pose2::new(2.0 - ahead, 1.0 - lateral, skew);
+            match rig.localize(&mut loc, pose, None, Some((lateral, 0.0, Some(ahead)))) {
                 Localization::Estimate(e) => {
                     let err = (e.parallel_distance - lateral).abs() * 1e3;
                     assert!(
@@ -230,19 +258,9 @@ fn a_left_edge_is_found_across_the_occluded_band_near_the_edge_ahead() {
 /// 0.7 m, 13 mm at 0.9 m, 23 mm at 1.1 m and about 50 mm at 1.3 m.
 #[test]
 fn every_answer_is_within_four_of_its_standard_errors_near_and_far() {
-    use planner_depth_edge::{Config, DepthEdge};
-    use planner_scene::{Renderer, Shot};
-    use planner_sdk::{
-        DepthFrame, EdgeEstimate, EstimateQuality, Intrinsics, Localization, LocalizationContext,
-        Localizer, Pose2,
-    };
-    let k = Intrinsics::D435_848X480;
-    let mount = nominal_mount();
     let p = steel();
-    let mut r = Renderer::new(5);
-    let mut data = Vec::new();
-    let scene = Scene::flat(12.0, 3.0, 0.040);
     let bleed = calibrate(&p, &paper_scene(), EdgeSide::Right);
+    let mut rig = Rig::new(Scene::flat(12.0, 3.0, 0.040), p, EdgeSide::Right);
     // (lateral, raster start, distance to the edge ahead of the first frame, its step).
     let cases = [
         (0.3, 0.27, 6.0, 0.1),
@@ -261,33 +279,11 @@ fn every_answer_is_within_four_of_its_standard_errors_near_and_far() {
         for i in 0..30 {
             let skew = ((i % 7) as f64 - 3.0) * 0.3f64.to_radians();
             let ahead = ahead0 + step * i as f64;
-            let pose = Pose2::new(scene.length - ahead, lateral, skew);
-            let shot = Shot {
-                pose,
-                mount,
-                intrinsics: k,
-            };
-            r.render(&scene, &shot, &p, &mut data);
-            let previous = EdgeEstimate {
-                edge_side: EdgeSide::Right,
-                parallel_distance: lateral,
-                skew,
-                perpendicular_distance: (ahead < 2.0).then_some(ahead),
-                quality: EstimateQuality::default(),
-            };
-            let ctx = LocalizationContext {
-                mount: &mount,
-                plate_thickness: scene.thickness,
-                edge_side: EdgeSide::Right,
-                raster_start: Some(raster_start),
-                previous: Some(&previous),
-            };
-            let frame = DepthFrame {
-                data: &data,
-                intrinsics: &k,
-                time_s: 0.0,
-            };
-            if let Localization::Estimate(e) = loc.localize(&frame, &ctx).unwrap() {
+            let pose = Pose2::new(12.0 - ahead, lateral, skew);
+            let previous = (lateral, skew, (ahead < 2.0).then_some(ahead));
+            if let Localization::Estimate(e) =
+                rig.localize(&mut loc, pose, Some(raster_start), Some(previous))
+            {
                 let err = (e.parallel_distance - lateral).abs();
                 let sigma = e.quality.parallel_sigma;
                 let at = format!(
@@ -316,49 +312,20 @@ fn every_answer_is_within_four_of_its_standard_errors_near_and_far() {
 /// A frame that pins the edge worse than `max_edge_sigma_mm` is refused, saying so.
 #[test]
 fn a_frame_pinning_the_edge_worse_than_the_limit_is_refused() {
-    use planner_depth_edge::{Config, DepthEdge};
-    use planner_scene::{Renderer, Shot};
-    use planner_sdk::{
-        DepthFrame, Intrinsics, Localization, LocalizationContext, Localizer, Pose2,
-    };
-    let k = Intrinsics::D435_848X480;
-    let mount = nominal_mount();
-    let scene = Scene::flat(12.0, 3.0, 0.040);
-    let mut data = Vec::new();
-    Renderer::new(5).render(
-        &scene,
-        &Shot {
-            pose: Pose2::new(6.0, 0.7, 0.0),
-            mount,
-            intrinsics: k,
-        },
-        &steel(),
-        &mut data,
-    );
-    let frame = DepthFrame {
-        data: &data,
-        intrinsics: &k,
-        time_s: 0.0,
-    };
-    let ctx = LocalizationContext {
-        mount: &mount,
-        plate_thickness: scene.thickness,
-        edge_side: EdgeSide::Right,
-        raster_start: Some(0.70),
-        previous: None,
-    };
-    let sigma = match DepthEdge::new(Config::default())
-        .localize(&frame, &ctx)
-        .unwrap()
-    {
+    let mut rig = Rig::new(Scene::flat(12.0, 3.0, 0.040), steel(), EdgeSide::Right);
+    let pose = Pose2::new(6.0, 0.7, 0.0);
+    let mut default = DepthEdge::new(Config::default());
+    let sigma = match rig.localize(&mut default, pose, Some(0.70), None) {
         Localization::Estimate(e) => e.quality.parallel_sigma * 1e3,
         Localization::Refused(r) => panic!("refused at the default limit: {}", r.reason),
     };
-    let strict = Config {
+    let mut strict = DepthEdge::new(Config {
         max_edge_sigma_mm: 0.5 * sigma,
         ..Config::default()
-    };
-    match DepthEdge::new(strict).localize(&frame, &ctx).unwrap() {
+    });
+    // The same frame again: the rig's renderer draws the next frame's noise, so a fresh one.
+    rig.renderer = Renderer::new(5);
+    match rig.localize(&mut strict, pose, Some(0.70), None) {
         Localization::Refused(r) => assert!(
             r.reason
                 .contains("edge distance not pinned: its standard error"),
