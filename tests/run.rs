@@ -16,32 +16,13 @@ fn out_dir(name: &str) -> PathBuf {
 }
 
 fn csv_rows(path: &Path) -> Vec<Vec<String>> {
-    std::fs::read_to_string(path)
+    // The records' own reader: quoted fields (a refusal's reason) and rows of unequal length
+    // (an error) as the format has them.
+    planner_records::read_rows::<Vec<String>>(path)
         .unwrap()
-        .lines()
-        .skip(1)
-        .map(fields)
+        .into_iter()
+        .map(|(_, row)| row)
         .collect()
-}
-
-/// One CSV line's fields: a quoted field may hold commas and doubled quotes (a refusal's
-/// reason does).
-fn fields(line: &str) -> Vec<String> {
-    let (mut out, mut field, mut quoted) = (Vec::new(), String::new(), false);
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match c {
-            '"' if quoted && chars.peek() == Some(&'"') => {
-                field.push('"');
-                chars.next();
-            }
-            '"' => quoted = !quoted,
-            ',' if !quoted => out.push(std::mem::take(&mut field)),
-            c => field.push(c),
-        }
-    }
-    out.push(field);
-    out
 }
 
 /// The example mission with `simulation` settings replaced.
