@@ -2,6 +2,7 @@
 //! run goes) and its replay through the executor, and the ROS 2 bridge (cargo feature `ros2`).
 //! Each implements the executor's `Telemetry` trait and sees the same ticks.
 
+mod background;
 pub mod recording;
 pub mod replay;
 #[cfg(feature = "ros2")]

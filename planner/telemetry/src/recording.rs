@@ -5,6 +5,7 @@
 //! `base_link_truth` in simulation. Well-known Foxglove schemas where one fits; JSON with a
 //! JSON Schema for the engine's own records; the localizer's edge points as a point cloud.
 
+use crate::background::Background;
 use foxglove::messages::packed_element_field::NumericType;
 use foxglove::messages::{
     CameraCalibration, Color, CubePrimitive, FrameTransform, FrameTransforms, LinePrimitive, Log,
@@ -150,7 +151,6 @@ fn object(props: &[(&str, &str)]) -> serde_json::Value {
     serde_json::json!({"type": "object", "properties": p})
 }
 
-/// The open recording.
 /// A recorded 848×480 depth image with its calibration, compressed, bytes (measured: 103.1 MB
 /// for 330 frames of the receipt example, less the run without images).
 pub const BYTES_PER_IMAGE: f64 = 311_000.0;
@@ -175,23 +175,29 @@ pub fn estimated_bytes(duration_s: f64, rate_hz: f64, image_every: u32) -> f64 {
     ticks * BYTES_PER_TICK + images * BYTES_PER_IMAGE
 }
 
+/// The static transforms and the plan drawn, each with its channel.
+type Statics = (
+    Arc<Channel<FrameTransforms>>,
+    FrameTransforms,
+    Arc<Channel<SceneUpdate>>,
+    SceneUpdate,
+);
+
+/// The open recording.
 pub struct Recording {
     ctx: Arc<Context>,
     server: Option<foxglove::WebSocketServerHandle>,
     /// What a viewer joining late still needs: re-sent every second while serving live.
-    statics: Option<(
-        Channel<FrameTransforms>,
-        FrameTransforms,
-        Channel<SceneUpdate>,
-        SceneUpdate,
-    )>,
+    statics: Option<Statics>,
     last_statics: Real,
     writer: Option<foxglove::McapWriterHandle<File>>,
-    tf: Channel<FrameTransforms>,
-    image: Channel<RawImage>,
-    points: Channel<PointCloud>,
-    info: Channel<CameraCalibration>,
-    log: Channel<Log>,
+    /// Where every message after the first is logged.
+    bg: Background,
+    tf: Arc<Channel<FrameTransforms>>,
+    image: Arc<Channel<RawImage>>,
+    points: Arc<Channel<PointCloud>>,
+    info: Arc<Channel<CameraCalibration>>,
+    log: Arc<Channel<Log>>,
     json: BTreeMap<&'static str, Arc<RawChannel>>,
     image_every: u32,
     frames: u64,
@@ -227,6 +233,7 @@ impl Recording {
             .compression(Some(foxglove::McapCompression::Zstd))
             .chunk_size(Some(CHUNK_BYTES))
             .compression_level(1)
+            .compression_threads(0)
             .profile("");
         let writer = McapWriter::with_options(options)
             .context(&ctx)
@@ -384,14 +391,15 @@ impl Recording {
         Ok(Recording {
             ctx,
             server: None,
-            statics: Some((tf_static, camera, scene, drawn)),
+            statics: Some((Arc::new(tf_static), camera, Arc::new(scene), drawn)),
             last_statics: 0.0,
             writer: Some(writer),
-            tf,
-            image,
-            points,
-            info,
-            log,
+            bg: Background::start()?,
+            tf: Arc::new(tf),
+            image: Arc::new(image),
+            points: Arc::new(points),
+            info: Arc::new(info),
+            log: Arc::new(log),
             json,
             image_every: m.recording.depth_image_every,
             frames: 0,
@@ -413,15 +421,27 @@ impl Recording {
         Ok(bound)
     }
 
-    fn json(&self, topic: &str, t: Real, v: serde_json::Value) {
-        if let Some(c) = self.json.get(topic) {
-            c.log_with_meta(
-                v.to_string().as_bytes(),
-                foxglove::PartialMetadata {
-                    log_time: Some(self.ns(t)),
-                },
-            );
+    fn json(&mut self, topic: &str, t: Real, v: serde_json::Value) {
+        if let Some(c) = self.json.get(topic).cloned() {
+            let log_time = Some(self.ns(t));
+            self.bg.run(move || {
+                c.log_with_meta(
+                    v.to_string().as_bytes(),
+                    foxglove::PartialMetadata { log_time },
+                )
+            });
         }
+    }
+
+    /// Logs `msg` on `channel` at `ns`, on the logging thread.
+    fn send<T: foxglove::Encode + Send + Sync + 'static>(
+        &mut self,
+        channel: &Arc<Channel<T>>,
+        msg: T,
+        ns: u64,
+    ) {
+        let c = channel.clone();
+        self.bg.run(move || c.log_with_time(&msg, ns));
     }
 }
 
@@ -434,11 +454,12 @@ impl Telemetry for Recording {
     fn tick(&mut self, k: &Tick<'_>) {
         if self.server.is_some()
             && k.t - self.last_statics >= 1.0
-            && let Some((tf_static, camera, scene, drawn)) = &self.statics
+            && let Some((tf_static, camera, scene, drawn)) = self.statics.clone()
         {
             self.last_statics = k.t;
-            tf_static.log_with_time(camera, self.ns(k.t));
-            scene.log_with_time(drawn, self.ns(k.t));
+            let ns = self.ns(k.t);
+            self.send(&tf_static, camera, ns);
+            self.send(&scene, drawn, ns);
         }
         let at = self.stamp(k.t);
         let mut transforms = vec![
@@ -460,8 +481,8 @@ impl Telemetry for Recording {
                 yaw(tp.heading),
             ));
         }
-        self.tf
-            .log_with_time(&FrameTransforms { transforms }, self.ns(k.t));
+        let (tf, ns) = (self.tf.clone(), self.ns(k.t));
+        self.send(&tf, FrameTransforms { transforms }, ns);
         self.json(
             "/fusion/state",
             k.t,
@@ -491,8 +512,10 @@ impl Telemetry for Recording {
         // The message owns its pixels, so each image needs its own buffer.
         let pixels = depth_bytes(data);
         let frame_id = "camera_depth_optical_frame".to_string();
-        self.image.log_with_time(
-            &RawImage {
+        let (image, info, ns) = (self.image.clone(), self.info.clone(), self.ns(t));
+        self.send(
+            &image,
+            RawImage {
                 timestamp: Some(self.stamp(t)),
                 frame_id: frame_id.clone(),
                 width: k.width,
@@ -501,10 +524,11 @@ impl Telemetry for Recording {
                 step: 2 * k.width,
                 data: pixels.into(),
             },
-            self.ns(t),
+            ns,
         );
-        self.info.log_with_time(
-            &CameraCalibration {
+        self.send(
+            &info,
+            CameraCalibration {
                 timestamp: Some(self.stamp(t)),
                 frame_id,
                 width: k.width,
@@ -517,7 +541,7 @@ impl Telemetry for Recording {
                     k.fx, 0.0, k.ppx, 0.0, 0.0, k.fy, k.ppy, 0.0, 0.0, 0.0, 1.0, 0.0,
                 ],
             },
-            self.ns(t),
+            ns,
         );
         self.json(
             "/camera/depth/units",
@@ -534,8 +558,10 @@ impl Telemetry for Recording {
             offset,
             r#type: NumericType::Float32 as i32,
         };
-        self.points.log_with_time(
-            &PointCloud {
+        let (points, ns) = (self.points.clone(), self.ns(t));
+        self.send(
+            &points,
+            PointCloud {
                 timestamp: Some(self.stamp(t)),
                 frame_id: "base_link".into(),
                 pose: identity_at(0.0, 0.0, 0.0),
@@ -543,7 +569,7 @@ impl Telemetry for Recording {
                 fields: vec![field("x", 0), field("y", 4), field("z", 8)],
                 data: data.into(),
             },
-            self.ns(t),
+            ns,
         );
     }
 
@@ -623,8 +649,10 @@ impl Telemetry for Recording {
 
     /// A log line (`/rosout`).
     fn log(&mut self, t: Real, level: Level, text: &str) {
-        self.log.log_with_time(
-            &Log {
+        let (log, ns) = (self.log.clone(), self.ns(t));
+        self.send(
+            &log,
+            Log {
                 timestamp: Some(self.stamp(t)),
                 level: level as i32,
                 message: text.into(),
@@ -632,21 +660,24 @@ impl Telemetry for Recording {
                 file: String::new(),
                 line: 0,
             },
-            self.ns(t),
+            ns,
         );
     }
 
     fn close(&mut self) -> std::io::Result<()> {
+        // Everything handed over is logged before the file is closed.
+        let logged = self.bg.finish();
         if let Some(s) = self.server.take() {
             drop(s.stop());
         }
-        match self.writer.take() {
+        let closed = match self.writer.take() {
             Some(w) => w
                 .close()
                 .map(|_| ())
                 .map_err(|e| std::io::Error::other(e.to_string())),
             None => Ok(()),
-        }
+        };
+        closed.and(logged)
     }
 }
 

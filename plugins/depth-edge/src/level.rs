@@ -211,13 +211,52 @@ fn triplet(i: usize, n: usize) -> (usize, usize, usize) {
     (next(), next(), next())
 }
 
-/// Levels one frame. `samples` is a reused buffer.
+/// The levelling's reused buffers: the grid's samples with their plate bands, and every third
+/// of them again as f32 columns, which is what the hypotheses are scored on (a loop over four
+/// flat arrays that the compiler vectorises; the samples' own layout kept it scalar, and
+/// scoring was a quarter of the localizer's time).
+#[derive(Debug, Default)]
+pub struct Samples {
+    pts: Vec<(Point3, f64)>,
+    score: [Vec<f32>; 4],
+}
+
+impl Samples {
+    fn clear(&mut self) {
+        self.pts.clear();
+        self.score.iter_mut().for_each(Vec::clear);
+    }
+
+    /// Samples within `band` of the plane `n·p + off = 0` or of the floor `thickness` below it,
+    /// among the scoring third, times three.
+    fn score(&self, n: &Vector3, off: f64, thickness: f64) -> usize {
+        let [xs, ys, zs, bands] = &self.score;
+        let (nx, ny, nz, off, t) = (
+            n.x as f32,
+            n.y as f32,
+            n.z as f32,
+            off as f32,
+            thickness as f32,
+        );
+        let m = xs.len().min(ys.len()).min(zs.len()).min(bands.len());
+        let (xs, ys, zs, bands) = (&xs[..m], &ys[..m], &zs[..m], &bands[..m]);
+        let mut count = 0u32;
+        for i in 0..m {
+            let d = nx * xs[i] + ny * ys[i] + nz * zs[i] + off;
+            let b = bands[i];
+            count += ((d.abs() <= b) | ((d + t).abs() <= b)) as u32;
+        }
+        count as usize * 3
+    }
+}
+
+/// Levels one frame. `buffers` are reused.
 pub fn level(
     frame: &DepthFrame<'_>,
     mount: &CameraMount,
     thickness: f64,
     cfg: &Config,
-    samples: &mut Vec<(Point3, f64)>,
+    buffers: &mut Samples,
 ) -> Result<Levelled, LevelFailure> {
     // Each sample is kept with its plate band (the tolerance at its depth).
     let k = *frame.intrinsics;
@@ -241,7 +280,7 @@ pub fn level(
         fitted_to: 0.0,
     };
     // A sparse grid over the lower part of the image, where the plate near the crawler is.
-    samples.clear();
+    buffers.clear();
     let v0 = (h as f64 * 0.4) as usize;
     // Where the plate stands out of the noise, near the crawler.
     let near = 1.2_f64
@@ -260,9 +299,16 @@ pub fn level(
             // A tighter band than the pixels' own: a plane tilted across the edge, half on the
             // plate and half on the floor a thin plate's thickness below, must not fit.
             let band = lv.band(z).min(0.3 * thickness);
-            samples.push((lv.point(u as f64, v as f64, z), band));
+            let p = lv.point(u as f64, v as f64, z);
+            if buffers.pts.len().is_multiple_of(3) {
+                for (col, x) in buffers.score.iter_mut().zip([p.x, p.y, p.z, band]) {
+                    col.push(x as f32);
+                }
+            }
+            buffers.pts.push((p, band));
         }
     }
+    let samples = &buffers.pts;
     let n = samples.len();
     if n < 30 {
         return Err(LevelFailure {
@@ -296,15 +342,7 @@ pub fn level(
         // A hypothesis is a plate top and the floor one thickness below it, scored by the
         // samples either explains: a plane tilted across the edge, through the plate near the
         // crawler and the floor further off, catches strips of both but explains neither.
-        let inliers = samples
-            .iter()
-            .step_by(3)
-            .filter(|(p, band)| {
-                let d = nrm.dot(&p.coords) + off;
-                d.abs() <= *band || (d + thickness).abs() <= *band
-            })
-            .count()
-            * 3;
+        let inliers = buffers.score(&nrm, off, thickness);
         if best.is_none_or(|(bi, _, _)| inliers > bi) {
             best = Some((inliers, nrm, off));
         }
@@ -528,7 +566,7 @@ mod tests {
     fn levelling_recovers_a_known_pitch_and_roll() {
         let scene = Scene::flat(3.0, 3.0, 0.012);
         let k = Intrinsics::D435_848X480;
-        let mut samples = Vec::new();
+        let mut samples = Samples::default();
         let mut data = Vec::new();
         for (dp, dr) in [(2.0, 1.0), (-2.0, -1.0), (1.3, -0.6), (0.0, 0.0)] {
             let shot = Shot {
@@ -574,7 +612,14 @@ mod tests {
             intrinsics: &k,
             time_s: 0.0,
         };
-        let lv = level(&frame, &mount(), 0.012, &Config::default(), &mut Vec::new()).unwrap();
+        let lv = level(
+            &frame,
+            &mount(),
+            0.012,
+            &Config::default(),
+            &mut Samples::default(),
+        )
+        .unwrap();
         assert!(
             lv.plate_z.abs() < 1e-3,
             "plate plane put at {} m",
@@ -605,7 +650,14 @@ mod tests {
                 intrinsics: &k,
                 time_s: 0.0,
             };
-            let lv = level(&frame, &mount(), 0.012, &Config::default(), &mut Vec::new()).unwrap();
+            let lv = level(
+                &frame,
+                &mount(),
+                0.012,
+                &Config::default(),
+                &mut Samples::default(),
+            )
+            .unwrap();
             worst = worst.max((lv.pitch - mount().pitch).abs().to_degrees());
             assert!(
                 lv.plate_z.abs() < 2e-3,

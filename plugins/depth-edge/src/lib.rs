@@ -44,7 +44,7 @@ const MIN_SHORT_RASTER_POINTS: usize = 12;
 #[derive(Debug)]
 pub struct DepthEdge {
     cfg: Config,
-    samples: Vec<(Point3, f64)>,
+    samples: level::Samples,
     points: Vec<(f64, f64, f64)>,
     /// The last frame's edge points as found in the image (u, v), before the bleed is taken
     /// off (calibration reads them): the parallel edge's, then the edge ahead's.
@@ -69,7 +69,7 @@ impl DepthEdge {
     pub fn new(cfg: Config) -> Self {
         DepthEdge {
             cfg,
-            samples: Vec::with_capacity(8192),
+            samples: level::Samples::default(),
             points: Vec::with_capacity(1024),
             image_parallel: Vec::with_capacity(1024),
             image_ahead: Vec::with_capacity(1024),
@@ -764,7 +764,14 @@ pub fn plate_z_noise(
     ctx: &LocalizationContext<'_>,
     cfg: &Config,
 ) -> Option<f64> {
-    let lv = level::level(frame, ctx.mount, ctx.plate_thickness, cfg, &mut Vec::new()).ok()?;
+    let lv = level::level(
+        frame,
+        ctx.mount,
+        ctx.plate_thickness,
+        cfg,
+        &mut level::Samples::default(),
+    )
+    .ok()?;
     let (w, h) = (lv.k.width as usize, lv.k.height as usize);
     let (mut ss, mut n) = (0.0, 0usize);
     for v in (0..h).step_by(2) {

@@ -1,5 +1,6 @@
 //! One 848×480 depth frame of the paper's static placement, per profile family: the cost a
-//! simulated run pays ten times a second of mission time.
+//! simulated run pays ten times a second of mission time (one core; and the calibrated profile
+//! on two threads, as the simulator renders).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use planner_scene::{Renderer, paper_plate, placements, profile, reference_mount};
@@ -16,16 +17,26 @@ fn render(c: &mut Criterion) {
         1,
         8,
     );
-    for name in ["steel-240lux", "steel-240lux-per-pixel", "exact"] {
+    for (name, threads) in [
+        ("steel-240lux", 1),
+        ("steel-240lux-per-pixel", 1),
+        ("exact", 1),
+        // As the simulator renders where it has two cores.
+        ("steel-240lux", 2),
+    ] {
         let p = if name == "exact" {
             planner_scene::Profile::EXACT
         } else {
             profile::by_name(name).expect("known profile")
         };
-        let mut r = Renderer::new(3);
+        let mut r = Renderer::new(3).with_threads(threads);
         let mut out = Vec::new();
         let mut i = 0;
-        c.bench_function(&format!("render 848x480 {name}"), |b| {
+        let label = match threads {
+            1 => format!("render 848x480 {name}"),
+            n => format!("render 848x480 {name} on {n} threads"),
+        };
+        c.bench_function(&label, |b| {
             b.iter(|| {
                 // The same mount, a new pose each frame, as a moving crawler's camera sees.
                 let s = &shots[i % shots.len()];

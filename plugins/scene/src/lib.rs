@@ -184,6 +184,30 @@ mod tests {
     }
 
     #[test]
+    fn a_frame_does_not_depend_on_the_threads_rendering_it() {
+        let scene = Scene {
+            edge_radius: 0.003,
+            bow: 0.005,
+            ..Scene::flat(2.0, 1.0, 0.012)
+        };
+        for name in ["steel-240lux", "aluminium-218lux", "steel-2lux-per-pixel"] {
+            let p = profile::by_name(name).unwrap();
+            let (mut one, mut three) = (Vec::new(), Vec::new());
+            let (mut a, mut b) = (Renderer::new(3), Renderer::new(3).with_threads(3));
+            for x in [0.4, 0.9, 1.3] {
+                let s = Shot {
+                    pose: Pose2::new(x, 0.25, 0.05),
+                    ..shot()
+                };
+                a.render(&scene, &s, &p, &mut one);
+                b.render(&scene, &s, &p, &mut three);
+                assert!(one.iter().any(|&d| d > 0), "{name}: an empty frame");
+                assert!(one == three, "{name} at x = {x}: the frames differ");
+            }
+        }
+    }
+
+    #[test]
     fn noise_grows_with_the_square_of_depth() {
         let scene = Scene::flat(4.0, 4.0, 0.012);
         let s = Shot {

@@ -34,9 +34,11 @@ pub struct Renderer {
     cols: Vec<f32>,
     /// Per frame: the label of each pixel.
     label: Vec<u8>,
-    /// Per row: each pixel's cell of the hole mask and its exact depth.
-    cells: Vec<u32>,
-    zs: Vec<f32>,
+    /// Per row, for each thread rendering rows: each pixel's cell of the hole mask and its
+    /// exact depth.
+    scratch: Vec<Scratch>,
+    /// Threads the row pass runs on (1: the calling thread only).
+    threads: usize,
     /// Per frame: each row's offsets into the white-noise tables.
     offsets: Vec<(u32, u32)>,
     /// Per frame: how far the near surface bleeds along each row and down each column.
@@ -53,6 +55,24 @@ pub struct Renderer {
     no_field: Vec<i16>,
     holes: Option<(HoleKey, Arc<Vec<u8>>)>,
     hole_offset: (i32, i32),
+}
+
+/// One row's working buffers.
+#[derive(Debug, Clone, Default)]
+struct Scratch {
+    cells: Vec<u32>,
+    zs: Vec<f32>,
+}
+
+/// What the row pass reads besides the frame: the tables, the fields and each row's offsets.
+struct Tables<'a> {
+    cols: &'a [f32],
+    offsets: &'a [(u32, u32)],
+    normals: &'a [i16],
+    uniforms: &'a [u16],
+    field: Option<&'a [i16]>,
+    no_field: &'a [i16],
+    holes: Option<&'a [u8]>,
 }
 
 /// Everything a frame's pixels share, in the f32 the row loop uses.
@@ -320,6 +340,82 @@ fn geometry_row<const SHAPED: bool, const HOLES: bool>(
     first as usize..(last as usize).max(first as usize)
 }
 
+/// The row pass: geometry, error, dropout, quantisation and holes of row `v` into `out`
+/// and `label` (that row's).
+#[inline(never)]
+fn row(
+    t: &Tables<'_>,
+    f: &Frame,
+    profile: &Profile,
+    v: usize,
+    out: &mut [u16],
+    label: &mut [u8],
+    scratch: &mut Scratch,
+) {
+    let w = t.cols.len();
+    let (on, ou) = t.offsets[v];
+    let white = &t.normals[on as usize..on as usize + w];
+    let bits = &t.uniforms[ou as usize..ou as usize + w];
+    let corr: &[i16] = match t.field {
+        Some(g) => {
+            let r = ((f.field_y + v) & (FIELD_ROWS - 1)) * FIELD_WIDTH + f.field_x;
+            &g[r..r + w]
+        }
+        None => &t.no_field[..w],
+    };
+    let cols = &t.cols[..w];
+    let label = &mut label[..w];
+    let (cells, zs) = (&mut scratch.cells[..w], &mut scratch.zs[..w]);
+    let out = &mut out[..w];
+    let vf = v as f32;
+    // The dropout's grazing term varies slowly along a row: a quadratic through its values
+    // at both ends and the middle stands for it.
+    let end = (w - 1) as f32;
+    let g = |u: f32| profile.dropout_at(f.cos_incidence(f.ray(u, vf))) as f32;
+    let (g0, g1, g2) = (g(0.0), g(0.5 * end), g(end));
+    let dropout = [
+        g0,
+        (4.0 * g1 - 3.0 * g0 - g2) / end.max(1.0),
+        (2.0 * (g0 + g2) - 4.0 * g1) / (end * end).max(1.0),
+    ];
+    let row = Row {
+        v: vf,
+        cols,
+        bits,
+        corr,
+        white,
+        dropout,
+    };
+    #[cfg(target_arch = "x86_64")]
+    let plate = if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has just been found to have AVX2.
+        unsafe { row_avx2(f, &row, label, cells, zs, out) }
+    } else {
+        row_kernel(f, &row, label, cells, zs, out)
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let plate = row_kernel(f, &row, label, cells, zs, out);
+    if let Some(mask) = t.holes {
+        // Blobs of the plate surface that return no depth, fixed to the plate (the row
+        // loop gave each pixel its cell). A blob spans many pixels: a look-up serves four,
+        // at columns that are multiples of four, only where the row meets the plate.
+        let mask = &mask[..HOLE_CELLS * HOLE_CELLS / 8];
+        let mut u = plate.start & !3;
+        while u < plate.end {
+            let c = cells[u] as usize;
+            if mask[c >> 3] >> (c & 7) & 1 != 0 {
+                let end = (u + 4).min(w);
+                for (o, &l) in out[u..end].iter_mut().zip(&label[u..end]) {
+                    if l == PLATE {
+                        *o = 0;
+                    }
+                }
+            }
+            u += 4;
+        }
+    }
+}
+
 impl Renderer {
     /// A renderer whose noise is drawn from `seed`.
     pub fn new(seed: u64) -> Self {
@@ -340,8 +436,8 @@ impl Renderer {
             rng,
             cols: Vec::new(),
             label: Vec::new(),
-            cells: Vec::new(),
-            zs: Vec::new(),
+            scratch: vec![Scratch::default()],
+            threads: 1,
             offsets: Vec::new(),
             steps: Vec::new(),
             reach_rows: Vec::new(),
@@ -353,6 +449,13 @@ impl Renderer {
             holes: None,
             hole_offset,
         }
+    }
+
+    /// The same renderer with its row pass on `n` threads (1, the default: the calling thread
+    /// only). The frames do not depend on it.
+    pub fn with_threads(mut self, n: usize) -> Self {
+        self.threads = n.max(1);
+        self
     }
 
     fn fields(&mut self, p: &Profile) {
@@ -475,9 +578,13 @@ impl Renderer {
         self.label.resize(w * h, FLOOR);
         if self.cols.len() != w {
             self.cols = (0..w).map(|u| u as f32).collect();
-            self.cells.resize(w, 0);
-            self.zs.resize(w, 0.0);
             self.no_field.resize(w, 0);
+        }
+        let threads = self.threads.clamp(1, h.max(1));
+        self.scratch.resize(threads, Scratch::default());
+        for s in &mut self.scratch {
+            s.cells.resize(w, 0);
+            s.zs.resize(w, 0.0);
         }
         let f = self.frame(scene, shot, profile);
         self.offsets.clear();
@@ -486,8 +593,49 @@ impl Renderer {
             let b = (self.rng.next_u64() % (TABLE - w) as u64) as u32;
             self.offsets.push((a, b));
         }
-        for v in 0..h {
-            self.row(&f, profile, v, w, &mut out[v * w..(v + 1) * w]);
+        let tables = Tables {
+            cols: &self.cols,
+            offsets: &self.offsets,
+            normals: &self.normals,
+            uniforms: &self.uniforms,
+            field: self.field.as_ref().map(|(_, g)| g.as_slice()),
+            no_field: &self.no_field,
+            holes: self
+                .holes
+                .as_ref()
+                .filter(|_| f.holes)
+                .map(|(_, m)| m.as_slice()),
+        };
+        // Rows are independent: in bands, one a thread, the last on this one. Each pixel's
+        // draws are fixed by its row's offsets, so the frame does not depend on the threads.
+        let band = h.div_ceil(threads);
+        let (t, f_ref) = (&tables, &f);
+        let rows = move |first: usize, out: &mut [u16], label: &mut [u8], scratch: &mut Scratch| {
+            for (j, (o, l)) in out.chunks_mut(w).zip(label.chunks_mut(w)).enumerate() {
+                row(t, f_ref, profile, first + j, o, l, scratch);
+            }
+        };
+        if threads == 1 {
+            // No scope on one thread: it would allocate every frame.
+            rows(0, out, &mut self.label, &mut self.scratch[0]);
+        } else {
+            std::thread::scope(|scope| {
+                let bands = out
+                    .chunks_mut(band * w)
+                    .zip(self.label.chunks_mut(band * w))
+                    .zip(self.scratch.iter_mut())
+                    .enumerate();
+                for (i, ((out, label), scratch)) in bands {
+                    if (i + 1) * band >= h {
+                        rows(i * band, out, label, scratch);
+                    } else {
+                        scope.spawn(move || rows(i * band, out, label, scratch));
+                    }
+                }
+            });
+        }
+        if profile.specular > 0.0 {
+            self.specular(&f, profile, out, w, h);
         }
         let mut reach = std::mem::take(&mut self.reach_rows);
         self.reaches(&profile.stereo, h, &mut reach);
@@ -499,74 +647,13 @@ impl Renderer {
         self.steps_down_columns(&f, profile, out, w, h);
     }
 
-    /// The row pass: geometry, error, dropout and quantisation of row `v`.
-    #[inline(never)]
-    fn row(&mut self, f: &Frame, profile: &Profile, v: usize, w: usize, out: &mut [u16]) {
-        let (on, ou) = self.offsets[v];
-        let white = &self.normals[on as usize..on as usize + w];
-        let bits = &self.uniforms[ou as usize..ou as usize + w];
-        let corr: &[i16] = match &self.field {
-            Some((_, g)) => {
-                let r = ((f.field_y + v) & (FIELD_ROWS - 1)) * FIELD_WIDTH + f.field_x;
-                &g[r..r + w]
-            }
-            None => &self.no_field[..w],
-        };
-        let cols = &self.cols[..w];
-        let label = &mut self.label[v * w..(v + 1) * w];
-        let (cells, zs) = (&mut self.cells[..w], &mut self.zs[..w]);
-        let out = &mut out[..w];
-        let vf = v as f32;
-        // The dropout's grazing term varies slowly along a row: a quadratic through its values
-        // at both ends and the middle stands for it.
-        let end = (w - 1) as f32;
-        let g = |u: f32| profile.dropout_at(f.cos_incidence(f.ray(u, vf))) as f32;
-        let (g0, g1, g2) = (g(0.0), g(0.5 * end), g(end));
-        let dropout = [
-            g0,
-            (4.0 * g1 - 3.0 * g0 - g2) / end.max(1.0),
-            (2.0 * (g0 + g2) - 4.0 * g1) / (end * end).max(1.0),
-        ];
-        let row = Row {
-            v: vf,
-            cols,
-            bits,
-            corr,
-            white,
-            dropout,
-        };
-        #[cfg(target_arch = "x86_64")]
-        let plate = if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has just been found to have AVX2.
-            unsafe { row_avx2(f, &row, label, cells, zs, out) }
-        } else {
-            row_kernel(f, &row, label, cells, zs, out)
-        };
-        #[cfg(not(target_arch = "x86_64"))]
-        let plate = row_kernel(f, &row, label, cells, zs, out);
-        if let Some((_, mask)) = self.holes.as_ref().filter(|_| f.holes) {
-            // Blobs of the plate surface that return no depth, fixed to the plate (the row
-            // loop gave each pixel its cell). A blob spans many pixels: a look-up serves four,
-            // at columns that are multiples of four, only where the row meets the plate.
-            let mask = &mask[..HOLE_CELLS * HOLE_CELLS / 8];
-            let cells = &self.cells[..w];
-            let mut u = plate.start & !3;
-            while u < plate.end {
-                let c = cells[u] as usize;
-                if mask[c >> 3] >> (c & 7) & 1 != 0 {
-                    let end = (u + 4).min(w);
-                    for (o, &l) in out[u..end].iter_mut().zip(&label[u..end]) {
-                        if l == PLATE {
-                            *o = 0;
-                        }
-                    }
-                }
-                u += 4;
-            }
-        }
-        if profile.specular > 0.0 {
-            // A reflection of something elsewhere: a confident, wrong depth.
-            for (u, o) in out.iter_mut().enumerate() {
+    /// A reflection of something elsewhere: a confident, wrong depth, on pixels with one at
+    /// grazing incidence. Row by row after the row pass, on this thread: its draws come from
+    /// the frame's one generator, in order.
+    fn specular(&mut self, f: &Frame, profile: &Profile, out: &mut [u16], w: usize, h: usize) {
+        for v in 0..h {
+            let vf = v as f32;
+            for (u, o) in out[v * w..(v + 1) * w].iter_mut().enumerate() {
                 let cos = f.cos_incidence(f.ray(u as f32, vf));
                 if *o > 0 && self.rng.uniform() < profile.specular_at(cos) {
                     let scale = 0.6 + 1.9 * self.rng.uniform();

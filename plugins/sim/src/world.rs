@@ -221,7 +221,9 @@ impl World {
             rng: Rng::new(cfg.seed),
             shake: Rng::new(cfg.seed ^ 0x5EED_5A4E),
             moving: false,
-            renderer: Renderer::new(cfg.seed ^ 0xC0FF_EE00),
+            // The frame is what the loop waits on most: its rows on two cores where there are.
+            renderer: Renderer::new(cfg.seed ^ 0xC0FF_EE00)
+                .with_threads(std::thread::available_parallelism().map_or(1, |n| n.get().min(2))),
             cfg,
         }
     }

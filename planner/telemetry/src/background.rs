@@ -1,0 +1,116 @@
+//! The recording's messages logged on a thread of its own: encoding, chunking and zstd run
+//! beside the control loop instead of in it (they were a sixth of a simulated run's time, the
+//! loop waiting on them). One queue and one thread keep the order, so identical runs still
+//! write identical files; the queue is bounded, so a writer that falls behind slows the loop
+//! and nothing handed over is dropped.
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::mpsc::{SyncSender, sync_channel};
+use std::thread::JoinHandle;
+
+/// Messages queued before the loop waits for the writer: a few seconds of a run.
+const QUEUE: usize = 256;
+
+type Job = Box<dyn FnOnce() + Send>;
+
+/// The logging thread and its queue.
+pub(crate) struct Background {
+    tx: Option<SyncSender<Job>>,
+    thread: Option<JoinHandle<()>>,
+    /// Messages not logged: their job panicked, or the thread was gone.
+    lost: Arc<AtomicU64>,
+}
+
+impl Background {
+    /// Starts the thread.
+    pub(crate) fn start() -> std::io::Result<Self> {
+        let (tx, rx) = sync_channel::<Job>(QUEUE);
+        let lost = Arc::new(AtomicU64::new(0));
+        let failed = lost.clone();
+        let thread = std::thread::Builder::new()
+            .name("recording".into())
+            .spawn(move || {
+                // A message that cannot be logged costs that message, not the ones after it.
+                for job in rx {
+                    if catch_unwind(AssertUnwindSafe(job)).is_err() {
+                        failed.fetch_add(1, Ordering::Relaxed);
+                    }
+                }
+            })?;
+        Ok(Background {
+            tx: Some(tx),
+            thread: Some(thread),
+            lost,
+        })
+    }
+
+    /// Hands `job` to the thread, in order after everything handed before.
+    pub(crate) fn run(&mut self, job: impl FnOnce() + Send + 'static) {
+        let sent = self
+            .tx
+            .as_ref()
+            .is_some_and(|tx| tx.send(Box::new(job)).is_ok());
+        if !sent {
+            self.lost.fetch_add(1, Ordering::Relaxed);
+        }
+    }
+
+    /// Waits until everything handed over is logged and stops the thread; an error saying how
+    /// many messages are not in the file when some could not be logged.
+    pub(crate) fn finish(&mut self) -> std::io::Result<()> {
+        drop(self.tx.take());
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+        match self.lost.swap(0, Ordering::Relaxed) {
+            0 => Ok(()),
+            n => Err(std::io::Error::other(format!(
+                "{n} messages could not be logged and are not in the file"
+            ))),
+        }
+    }
+}
+
+impl Drop for Background {
+    fn drop(&mut self) {
+        let _ = self.finish();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::Mutex;
+
+    #[test]
+    fn jobs_run_in_the_order_handed_over_and_all_before_finish_returns() {
+        let seen = Arc::new(Mutex::new(Vec::new()));
+        let mut bg = Background::start().unwrap();
+        for i in 0..(3 * QUEUE) {
+            let seen = seen.clone();
+            bg.run(move || seen.lock().unwrap().push(i));
+        }
+        bg.finish().unwrap();
+        assert_eq!(*seen.lock().unwrap(), (0..3 * QUEUE).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn a_message_that_cannot_be_logged_is_counted_and_the_later_ones_are_still_logged() {
+        let seen = Arc::new(Mutex::new(Vec::new()));
+        let mut bg = Background::start().unwrap();
+        for i in 0..6 {
+            let seen = seen.clone();
+            bg.run(move || {
+                if i % 3 == 1 {
+                    panic!("message {i} does not encode");
+                }
+                seen.lock().unwrap().push(i);
+            });
+        }
+        let e = bg.finish().unwrap_err().to_string();
+        assert!(e.starts_with("2 messages could not be logged"), "{e}");
+        assert_eq!(*seen.lock().unwrap(), vec![0, 2, 3, 5]);
+    }
+}
