@@ -8,7 +8,7 @@ use planner_mission::file::FusionMode;
 use std::process::Command;
 
 fn work(name: &str) -> std::path::PathBuf {
-    std::env::temp_dir().join(format!("planner-eval-test-{}-{name}", std::process::id()))
+    crate::common::base().join(format!("eval-{name}"))
 }
 
 #[test]

@@ -89,8 +89,7 @@ fn edited(from: &str, to: &str) -> String {
 }
 
 fn validate(name: &str, text: &str) -> (Option<i32>, String) {
-    let path =
-        std::env::temp_dir().join(format!("planner-bounds-{}-{name}.yaml", std::process::id()));
+    let path = crate::common::base().join(format!("bounds-{name}.yaml"));
     std::fs::write(&path, text).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_planner"))
         .args(["validate", path.to_str().unwrap()])

@@ -14,7 +14,7 @@ fn planner(args: &[&str]) -> Output {
 }
 
 fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("planner-localize-{}-{name}", std::process::id()));
+    let d = crate::common::base().join(format!("localize-{name}"));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d

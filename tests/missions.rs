@@ -24,9 +24,8 @@ fn plan_json(mission: &str, extra: &[&str]) -> (Output, Value) {
 }
 
 fn tempdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!(
-        "planner-test-{}-{}",
-        std::process::id(),
+    let d = crate::common::base().join(format!(
+        "plan-{}",
         Path::new(name).file_stem().unwrap().to_string_lossy()
     ));
     std::fs::create_dir_all(&d).unwrap();

@@ -128,8 +128,7 @@ fn example_mission(localization: &str, name: &str) -> PathBuf {
     let text = std::fs::read_to_string(root().join("missions/receipt-2x1-steel.yaml")).unwrap();
     let start = text.find("localization:").unwrap();
     let end = text[start..].find("\ndrive:").unwrap() + start;
-    let path =
-        std::env::temp_dir().join(format!("planner-plugin-{}-{name}.yaml", std::process::id()));
+    let path = crate::common::base().join(format!("plugin-{name}.yaml"));
     std::fs::write(
         &path,
         format!(
@@ -144,8 +143,7 @@ fn example_mission(localization: &str, name: &str) -> PathBuf {
 
 /// A fresh run folder for the test run `name`.
 fn run_dir(name: &str) -> PathBuf {
-    let out =
-        std::env::temp_dir().join(format!("planner-plugin-run-{}-{name}", std::process::id()));
+    let out = crate::common::base().join(format!("plugin-run-{name}"));
     let _ = std::fs::remove_dir_all(&out);
     out
 }
@@ -504,7 +502,7 @@ fn plugins_list_and_info_show_built_ins_and_libraries() {
 fn a_frame_source_plugin_replays_frames_exactly() {
     use planner_plugin_host::LibFrameSource;
     use planner_sdk::FrameSource;
-    let dir = std::env::temp_dir().join(format!("planner-plugin-frames-{}", std::process::id()));
+    let dir = crate::common::base().join("plugin-frames");
     let _ = std::fs::remove_dir_all(&dir);
     let o = Command::new(env!("CARGO_BIN_EXE_planner"))
         .args(["render", "--out", dir.to_str().unwrap(), "--count", "3"])
@@ -565,7 +563,7 @@ fn a_frame_source_plugin_replays_frames_exactly() {
 
 #[test]
 fn plugins_new_writes_a_skeleton_that_builds_and_loads() {
-    let dir = std::env::temp_dir().join(format!("planner-skeleton-{}", std::process::id()));
+    let dir = crate::common::base().join("skeleton");
     let _ = std::fs::remove_dir_all(&dir);
     let o = Command::new(env!("CARGO_BIN_EXE_planner"))
         .args([

@@ -276,7 +276,7 @@ proptest! {
     #[test]
     fn damaged_camera_files_are_answered_not_panicked_on(e in edits()) {
         let text = "intrinsics: {width: 848, height: 480, fx: 426.0, fy: 426.0, ppx: 424.0, ppy: 240.0, depth_scale: 0.001}\nmount: {x: 0.05, y: 0.0, z: 0.3, pitch_deg: 30.0, roll_deg: 0.0, yaw_deg: 0.0}\n";
-        let p = std::env::temp_dir().join(format!("planner-fuzz-camera-{}.yaml", std::process::id()));
+        let p = crate::common::base().join("fuzz-camera.yaml");
         std::fs::write(&p, mutate(text, &e)).unwrap();
         let _ = planner_mission::camera_file::load(&p);
     }
@@ -303,7 +303,7 @@ proptest! {
         if let Some(c) = cut {
             png.truncate(c.min(png.len()));
         }
-        let p = std::env::temp_dir().join(format!("planner-fuzz-{}.png", std::process::id()));
+        let p = crate::common::base().join("fuzz.png");
         std::fs::write(&p, &png).unwrap();
         if let Ok(img) = planner_exec::depth_png::read_sized(&p, Some((16, 8))) {
             prop_assert_eq!(img.data.len(), 16 * 8);

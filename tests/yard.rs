@@ -264,6 +264,8 @@ fn a_delivery_of_six_plates_is_inspected_once_each_through_a_lost_crawler_and_an
                 || p["plate_id"] == lost.as_str() && p["crawler"] != "charlie"
         })
     });
+    // Charlie comes back on its cache: the run it was killed in is uploaded as a stopped run.
+    let mut charlie = y.join("charlie", KEY);
 
     // The office killed mid-delivery and restarted on its database: the crawlers carry on.
     y.wait(Duration::from_secs(120), "a plate done", |s| {
@@ -291,6 +293,25 @@ fn a_delivery_of_six_plates_is_inspected_once_each_through_a_lost_crawler_and_an
         .find(|p| p["plate_id"] == lost.as_str())
         .unwrap();
     assert_ne!(lost_done["crawler"], "charlie", "{lost_done}");
+    let o = y.command(&["history", "--plate", &lost, "--json"]);
+    let runs: Vec<Value> = serde_json::from_slice(&o.stdout).unwrap();
+    let cut = runs
+        .iter()
+        .find(|r| r["crawler"] == "charlie" && r["completed"] == false)
+        .unwrap_or_else(|| panic!("charlie's cut-off run of {lost} is not recorded: {runs:?}"));
+    // Its `planner run` made its own safe stop when charlie died: the summary says how it ended.
+    assert_ne!(cut["stop_kind"], "no-summary", "{cut}");
+    let docs: Vec<&str> = cut["documents"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| d.as_str().unwrap())
+        .collect();
+    for d in ["summary.json", "journal.log", "track.csv"] {
+        assert!(docs.contains(&d), "the cut-off run lacks {d}: {docs:?}");
+    }
+    let log = std::fs::read_to_string(y.dir.join("charlie.log")).unwrap();
+    assert!(log.contains("was cut off when this crawler stopped"), "{log}");
 
     // Each plate's result in the database exactly once, with its documents.
     for i in 1..=6 {
@@ -350,7 +371,8 @@ fn a_delivery_of_six_plates_is_inspected_once_each_through_a_lost_crawler_and_an
         .iter()
         .filter(|e| e["kind"] == "uploaded")
         .count();
-    assert!(uploads <= 6 + 1, "one upload per run: {uploads}");
+    // Six completed runs and charlie's stopped one; at most one plate completed twice.
+    assert!(uploads <= 6 + 1 + 1, "one upload per run: {uploads}");
 
     // The page, from the database.
     let page = http_get(&y.http, "/");
@@ -360,6 +382,7 @@ fn a_delivery_of_six_plates_is_inspected_once_each_through_a_lost_crawler_and_an
     assert!(report.contains(&lost), "the report names its plate");
     kill(&mut alpha);
     kill(&mut bravo);
+    kill(&mut charlie);
 }
 
 fn http_get(addr: &str, path: &str) -> String {

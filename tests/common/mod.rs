@@ -24,9 +24,45 @@ pub fn planner(args: &[&str]) -> Output {
         .expect("planner runs")
 }
 
-/// A path in the temporary folder for this test process, removed if it exists.
+/// What this test process writes goes under one folder, `planner-tests-PID` in the temporary
+/// folder. The first call removes those of test processes that have ended: scratch no longer
+/// piles up run after run, and the last run's stays to be looked at after a failure.
+pub fn base() -> PathBuf {
+    static SWEPT: std::sync::Once = std::sync::Once::new();
+    let tmp = std::env::temp_dir();
+    SWEPT.call_once(|| sweep(&tmp));
+    let d = tmp.join(format!("planner-tests-{}", std::process::id()));
+    std::fs::create_dir_all(&d).expect("the tests' scratch folder");
+    d
+}
+
+/// Removes the scratch folders of test processes no longer running (known by /proc: where
+/// there is none, nothing is removed).
+fn sweep(tmp: &Path) {
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(tmp) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let Some(pid) = name
+            .to_str()
+            .and_then(|n| n.strip_prefix("planner-tests-"))
+            .and_then(|p| p.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        if pid != std::process::id() && !Path::new("/proc").join(pid.to_string()).exists() {
+            let _ = std::fs::remove_dir_all(e.path());
+        }
+    }
+}
+
+/// A fresh path for this test process, named after `group` and `name` (removed if it exists).
 pub fn scratch(group: &str, name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("planner-{group}-{}-{name}", std::process::id()));
+    let d = base().join(format!("{group}-{name}"));
     let _ = std::fs::remove_dir_all(&d);
     d
 }
@@ -75,10 +111,7 @@ pub fn summary(out: &Path) -> serde_json::Value {
 
 /// Writes a mission variant to a temporary file named after `group` and `name`.
 pub fn mission_file(group: &str, name: &str, text: &str) -> PathBuf {
-    let p = std::env::temp_dir().join(format!(
-        "planner-{group}-{}-{name}.yaml",
-        std::process::id()
-    ));
+    let p = base().join(format!("{group}-{name}.yaml"));
     std::fs::write(&p, text).unwrap();
     p
 }
