@@ -264,8 +264,6 @@ fn a_delivery_of_six_plates_is_inspected_once_each_through_a_lost_crawler_and_an
                 || p["plate_id"] == lost.as_str() && p["crawler"] != "charlie"
         })
     });
-    // Charlie comes back on its cache: the run it was killed in is uploaded as a stopped run.
-    let mut charlie = y.join("charlie", KEY);
 
     // The office killed mid-delivery and restarted on its database: the crawlers carry on.
     y.wait(Duration::from_secs(120), "a plate done", |s| {
@@ -293,12 +291,24 @@ fn a_delivery_of_six_plates_is_inspected_once_each_through_a_lost_crawler_and_an
         .find(|p| p["plate_id"] == lost.as_str())
         .unwrap();
     assert_ne!(lost_done["crawler"], "charlie", "{lost_done}");
-    let o = y.command(&["history", "--plate", &lost, "--json"]);
-    let runs: Vec<Value> = serde_json::from_slice(&o.stdout).unwrap();
-    let cut = runs
-        .iter()
-        .find(|r| r["crawler"] == "charlie" && r["completed"] == false)
-        .unwrap_or_else(|| panic!("charlie's cut-off run of {lost} is not recorded: {runs:?}"));
+    // Charlie comes back on its cache: the run it was killed in is uploaded as a stopped run.
+    let mut charlie = y.join("charlie", KEY);
+    let t = Instant::now();
+    let cut = loop {
+        let o = y.command(&["history", "--plate", &lost, "--json"]);
+        let runs: Vec<Value> = serde_json::from_slice(&o.stdout).unwrap();
+        if let Some(r) = runs
+            .iter()
+            .find(|r| r["crawler"] == "charlie" && r["completed"] == false)
+        {
+            break r.clone();
+        }
+        assert!(
+            t.elapsed() < Duration::from_secs(60),
+            "charlie's cut-off run of {lost} is not recorded: {runs:?}"
+        );
+        std::thread::sleep(Duration::from_millis(500));
+    };
     // Its `planner run` made its own safe stop when charlie died: the summary says how it ended.
     assert_ne!(cut["stop_kind"], "no-summary", "{cut}");
     let docs: Vec<&str> = cut["documents"]
@@ -311,7 +321,10 @@ fn a_delivery_of_six_plates_is_inspected_once_each_through_a_lost_crawler_and_an
         assert!(docs.contains(&d), "the cut-off run lacks {d}: {docs:?}");
     }
     let log = std::fs::read_to_string(y.dir.join("charlie.log")).unwrap();
-    assert!(log.contains("was cut off when this crawler stopped"), "{log}");
+    assert!(
+        log.contains("was cut off when this crawler stopped"),
+        "{log}"
+    );
 
     // Each plate's result in the database exactly once, with its documents.
     for i in 1..=6 {

@@ -4,6 +4,9 @@
 //! mission says), publishes its state once a second, and uploads the finished run. An upload
 //! waits in the cache's outbox until the office has acknowledged it, across restarts of either
 //! side; the office records a run id once, so a repeated upload is harmless: exactly once.
+//! A run is marked as started in the cache before it begins: one this crawler stopped during
+//! (killed, a power cut) is uploaded as a stopped run with what its folder holds when the
+//! crawler comes back, so the office sees every attempt.
 
 use crate::YardError;
 use crate::kit::Kit;
@@ -159,6 +162,73 @@ async fn hello(link: &Link) -> Result<(), YardError> {
     }
 }
 
+/// A run this crawler began, as marked in `runs/` before it starts: what its upload needs when
+/// the crawler stops before it can stage one.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct Started {
+    run_id: String,
+    entry: String,
+    plate_id: String,
+    started_utc: String,
+}
+
+/// The mark of a started run.
+fn started_mark(cache: &Path, run_id: &str) -> PathBuf {
+    cache.join("runs").join(format!("{run_id}.started.json"))
+}
+
+/// Whether the run has its upload staged or sent.
+fn staged(cache: &Path, run_id: &str) -> bool {
+    let name = format!("{run_id}.json");
+    cache.join("outbox").join(&name).exists() || cache.join("sent").join(&name).exists()
+}
+
+/// How long a run cut off by this crawler's stop is given to end its own safe stop, s.
+const CUT_OFF_GRACE_S: u64 = 30;
+
+/// Stages, as stopped runs, the runs this crawler began and stopped during: each one marked
+/// started with no upload staged. A run whose `planner run` still holds its folder (finishing
+/// its safe stop) is waited for, a while.
+async fn recover(link: &Link) -> Result<(), YardError> {
+    let cache = &link.cfg.cache;
+    let marks: Vec<PathBuf> = std::fs::read_dir(cache.join("runs"))
+        .map(|d| {
+            d.filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.to_string_lossy().ends_with(".started.json"))
+                .collect()
+        })
+        .unwrap_or_default();
+    for mark in marks {
+        let Some(s) = std::fs::read(&mark)
+            .ok()
+            .and_then(|b| serde_json::from_slice::<Started>(&b).ok())
+        else {
+            eprintln!(
+                "{}: {} is not a run's mark; left as it is",
+                link.cfg.name,
+                mark.display()
+            );
+            continue;
+        };
+        if !staged(cache, &s.run_id) {
+            let dir = cache.join("runs").join(&s.run_id);
+            let t0 = std::time::Instant::now();
+            while planner_records::create::live_lock(&dir).is_some()
+                && t0.elapsed() < Duration::from_secs(CUT_OFF_GRACE_S)
+            {
+                tokio::time::sleep(Duration::from_millis(200)).await;
+            }
+            stage(link, &s, &dir)?;
+            eprintln!(
+                "{}: {} was cut off when this crawler stopped; uploading it as a stopped run",
+                link.cfg.name, s.run_id
+            );
+        }
+        let _ = std::fs::remove_file(&mark);
+    }
+    Ok(())
+}
+
 async fn work(
     link: &Link,
     state: &Mutex<CrawlerState>,
@@ -166,6 +236,7 @@ async fn work(
 ) -> Result<(), YardError> {
     hello(link).await?;
     eprintln!("{}: joined yard {}", link.cfg.name, link.cfg.yard);
+    recover(link).await?;
     let mut done = 0usize;
     loop {
         deliver(link, state).await;
@@ -220,7 +291,17 @@ async fn run_one(
     let mission = cache.join("runs").join(format!("{}.yaml", a.run_id));
     std::fs::write(&mission, &a.mission_yaml)
         .map_err(|e| YardError::Io(format!("{}: {e}", mission.display())))?;
-    let started = planner_records::utc::now().1;
+    let started = Started {
+        run_id: a.run_id.clone(),
+        entry: a.entry.clone(),
+        plate_id: a.plate_id.clone(),
+        started_utc: planner_records::utc::now().1,
+    };
+    let mark = started_mark(cache, &a.run_id);
+    write_atomic(
+        &mark,
+        &serde_json::to_vec_pretty(&started).unwrap_or_default(),
+    )?;
     set(state, |s| {
         s.state = "running".into();
         s.entry = Some(a.entry.clone());
@@ -250,7 +331,6 @@ async fn run_one(
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
         .stdin(Stdio::null())
-        .kill_on_drop(true)
         .spawn()
         .map_err(|e| {
             YardError::Io(format!(
@@ -261,6 +341,8 @@ async fn run_one(
     let stdout = child.stdout.take();
     let mut lines = stdout.map(|o| tokio::io::BufReader::new(o).lines());
     let pid = child.id();
+    // Should this crawler stop waiting for the run (its own stop), the run stops safely.
+    let mut guard = TermOnDrop(pid);
     loop {
         tokio::select! {
             line = async {
@@ -298,13 +380,15 @@ async fn run_one(
                 }
             }
             status = child.wait() => {
+                guard.0 = None;
                 let _ = status.map_err(|e| YardError::Io(e.to_string()))?;
                 break;
             }
         }
     }
     set(state, |s| s.state = "uploading".into());
-    stage(link, a, &dir, &started)?;
+    stage(link, &started, &dir)?;
+    let _ = std::fs::remove_file(&mark);
     deliver(link, state).await;
     set(state, |s| {
         s.state = "idle".into();
@@ -314,15 +398,30 @@ async fn run_one(
     Ok(())
 }
 
+/// A running `planner run`, sent SIGTERM (its own safe stop, its records and summary written)
+/// when dropped before it ended: a SIGKILL would leave its run without a summary.
+struct TermOnDrop(Option<u32>);
+
+impl Drop for TermOnDrop {
+    fn drop(&mut self) {
+        if let Some(pid) = self
+            .0
+            .and_then(|p| rustix::process::Pid::from_raw(p as i32))
+        {
+            let _ = rustix::process::kill_process(pid, rustix::process::Signal::TERM);
+        }
+    }
+}
+
 /// The outbox entry of a finished run: its header, written before any upload is tried.
-fn stage(link: &Link, a: &Assignment, dir: &Path, started: &str) -> Result<(), YardError> {
+fn stage(link: &Link, started: &Started, dir: &Path) -> Result<(), YardError> {
     let summary = std::fs::read_to_string(dir.join("summary.json")).unwrap_or_else(|_| "{}".into());
     let s: serde_json::Value = serde_json::from_str(&summary).unwrap_or_default();
     let completed = s["completed"].as_bool().unwrap_or(false);
     let header = UploadHeader {
         caller: link.caller.clone(),
-        run_id: a.run_id.clone(),
-        entry: a.entry.clone(),
+        run_id: started.run_id.clone(),
+        entry: started.entry.clone(),
         completed,
         stop_kind: s["stop"]["kind"]
             .as_str()
@@ -333,7 +432,7 @@ fn stage(link: &Link, a: &Assignment, dir: &Path, started: &str) -> Result<(), Y
             .unwrap_or("not-evaluated")
             .to_string(),
         coverage_percent: s["coverage"]["achieved_percent"].as_f64(),
-        started_utc: started.to_string(),
+        started_utc: started.started_utc.clone(),
         finished_utc: planner_records::utc::now().1,
         summary_json: summary,
         documents: Vec::new(),
@@ -342,7 +441,7 @@ fn stage(link: &Link, a: &Assignment, dir: &Path, started: &str) -> Result<(), Y
         .cfg
         .cache
         .join("outbox")
-        .join(format!("{}.json", a.run_id));
+        .join(format!("{}.json", started.run_id));
     write_atomic(
         &path,
         &serde_json::to_vec_pretty(&header).unwrap_or_default(),
