@@ -2,7 +2,8 @@
 //! beside the control loop instead of in it (they were a sixth of a simulated run's time, the
 //! loop waiting on them). One queue and one thread keep the order, so identical runs still
 //! write identical files; the queue is bounded, so a writer that falls behind slows the loop
-//! and nothing handed over is dropped.
+//! and nothing handed over is dropped. Messages go over in batches, a tick's at a time: waking
+//! the thread for each one cost more than logging a small one.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
@@ -10,14 +11,16 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{SyncSender, sync_channel};
 use std::thread::JoinHandle;
 
-/// Messages queued before the loop waits for the writer: a few seconds of a run.
-const QUEUE: usize = 256;
+/// Batches queued before the loop waits for the writer: a few seconds of a run.
+const QUEUE: usize = 64;
 
 type Job = Box<dyn FnOnce() + Send>;
 
 /// The logging thread and its queue.
 pub(crate) struct Background {
-    tx: Option<SyncSender<Job>>,
+    tx: Option<SyncSender<Vec<Job>>>,
+    /// Jobs not yet handed over.
+    batch: Vec<Job>,
     thread: Option<JoinHandle<()>>,
     /// Messages not logged: their job panicked, or the thread was gone.
     lost: Arc<AtomicU64>,
@@ -26,40 +29,52 @@ pub(crate) struct Background {
 impl Background {
     /// Starts the thread.
     pub(crate) fn start() -> std::io::Result<Self> {
-        let (tx, rx) = sync_channel::<Job>(QUEUE);
+        let (tx, rx) = sync_channel::<Vec<Job>>(QUEUE);
         let lost = Arc::new(AtomicU64::new(0));
         let failed = lost.clone();
         let thread = std::thread::Builder::new()
             .name("recording".into())
             .spawn(move || {
                 // A message that cannot be logged costs that message, not the ones after it.
-                for job in rx {
-                    if catch_unwind(AssertUnwindSafe(job)).is_err() {
-                        failed.fetch_add(1, Ordering::Relaxed);
+                for batch in rx {
+                    for job in batch {
+                        if catch_unwind(AssertUnwindSafe(job)).is_err() {
+                            failed.fetch_add(1, Ordering::Relaxed);
+                        }
                     }
                 }
             })?;
         Ok(Background {
             tx: Some(tx),
+            batch: Vec::new(),
             thread: Some(thread),
             lost,
         })
     }
 
-    /// Hands `job` to the thread, in order after everything handed before.
+    /// Queues `job` for the thread, in order after everything queued before; it goes over
+    /// with the next [`Background::flush`].
     pub(crate) fn run(&mut self, job: impl FnOnce() + Send + 'static) {
-        let sent = self
-            .tx
-            .as_ref()
-            .is_some_and(|tx| tx.send(Box::new(job)).is_ok());
+        self.batch.push(Box::new(job));
+    }
+
+    /// Hands the jobs queued so far to the thread.
+    pub(crate) fn flush(&mut self) {
+        if self.batch.is_empty() {
+            return;
+        }
+        let batch = std::mem::take(&mut self.batch);
+        let n = batch.len() as u64;
+        let sent = self.tx.as_ref().is_some_and(|tx| tx.send(batch).is_ok());
         if !sent {
-            self.lost.fetch_add(1, Ordering::Relaxed);
+            self.lost.fetch_add(n, Ordering::Relaxed);
         }
     }
 
     /// Waits until everything handed over is logged and stops the thread; an error saying how
     /// many messages are not in the file when some could not be logged.
     pub(crate) fn finish(&mut self) -> std::io::Result<()> {
+        self.flush();
         drop(self.tx.take());
         if let Some(t) = self.thread.take() {
             let _ = t.join();
@@ -91,6 +106,9 @@ mod tests {
         for i in 0..(3 * QUEUE) {
             let seen = seen.clone();
             bg.run(move || seen.lock().unwrap().push(i));
+            if i % 7 == 0 {
+                bg.flush();
+            }
         }
         bg.finish().unwrap();
         assert_eq!(*seen.lock().unwrap(), (0..3 * QUEUE).collect::<Vec<_>>());

@@ -501,6 +501,8 @@ impl Telemetry for Recording {
                 serde_json::json!({"status": drive_text(drive)}),
             );
         }
+        // The tick is the last call of a control tick: its messages go over together.
+        self.bg.flush();
     }
 
     /// A depth frame the localizer used (every `depth_image_every`th) with its calibration.
