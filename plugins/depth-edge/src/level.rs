@@ -516,6 +516,16 @@ mod tests {
         }
     }
 
+    /// Levels `data` seen on the reference mount, 12 mm plate, default settings.
+    fn levelled(data: &[u16], k: &Intrinsics, samples: &mut Samples) -> Levelled {
+        let frame = DepthFrame {
+            data,
+            intrinsics: k,
+            time_s: 0.0,
+        };
+        level(&frame, &mount(), 0.012, &Config::default(), samples).unwrap()
+    }
+
     fn nominal(k: Intrinsics) -> Levelled {
         let m = mount();
         Levelled {
@@ -575,12 +585,7 @@ mod tests {
                 intrinsics: k,
             };
             Renderer::render_exact(&scene, &shot, &mut data);
-            let frame = DepthFrame {
-                data: &data,
-                intrinsics: &k,
-                time_s: 0.0,
-            };
-            let lv = level(&frame, &mount(), 0.012, &Config::default(), &mut samples).unwrap();
+            let lv = levelled(&data, &k, &mut samples);
             assert!(
                 (lv.pitch.to_degrees() - (30.0 + dp)).abs() < 0.03,
                 "pitch {} for {dp}",
@@ -607,19 +612,7 @@ mod tests {
         };
         let mut data = Vec::new();
         Renderer::render_exact(&scene, &shot, &mut data);
-        let frame = DepthFrame {
-            data: &data,
-            intrinsics: &k,
-            time_s: 0.0,
-        };
-        let lv = level(
-            &frame,
-            &mount(),
-            0.012,
-            &Config::default(),
-            &mut Samples::default(),
-        )
-        .unwrap();
+        let lv = levelled(&data, &k, &mut Samples::default());
         assert!(
             lv.plate_z.abs() < 1e-3,
             "plate plane put at {} m",
@@ -645,19 +638,7 @@ mod tests {
             };
             let mut data = Vec::new();
             Renderer::new(i).render(&scene, &shot, &profile, &mut data);
-            let frame = DepthFrame {
-                data: &data,
-                intrinsics: &k,
-                time_s: 0.0,
-            };
-            let lv = level(
-                &frame,
-                &mount(),
-                0.012,
-                &Config::default(),
-                &mut Samples::default(),
-            )
-            .unwrap();
+            let lv = levelled(&data, &k, &mut Samples::default());
             worst = worst.max((lv.pitch - mount().pitch).abs().to_degrees());
             assert!(
                 lv.plate_z.abs() < 2e-3,
