@@ -431,3 +431,150 @@ fn reset_postgres(url: &str) {
         .expect("psql runs");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+/// A CA and the office's certificate for `localhost` and 127.0.0.1, as PEM files in `dir`:
+/// (CA certificate, office certificate, office key).
+fn certificates(dir: &Path) -> (PathBuf, PathBuf, PathBuf) {
+    use rcgen::{
+        BasicConstraints, CertificateParams, DnType, IsCa, Issuer, KeyPair, KeyUsagePurpose,
+    };
+    let mut ca = CertificateParams::new(Vec::<String>::new()).unwrap();
+    ca.is_ca = IsCa::Ca(BasicConstraints::Unconstrained);
+    ca.distinguished_name
+        .push(DnType::CommonName, "yard test CA");
+    ca.key_usages = vec![
+        KeyUsagePurpose::KeyCertSign,
+        KeyUsagePurpose::DigitalSignature,
+    ];
+    let ca_key = KeyPair::generate().unwrap();
+    let ca_cert = ca.self_signed(&ca_key).unwrap();
+    let issuer = Issuer::new(ca, ca_key);
+    let mut office =
+        CertificateParams::new(vec!["localhost".to_string(), "127.0.0.1".to_string()]).unwrap();
+    office
+        .distinguished_name
+        .push(DnType::CommonName, "localhost");
+    let key = KeyPair::generate().unwrap();
+    let cert = office.signed_by(&key, &issuer).unwrap();
+    let paths = (
+        dir.join("ca.pem"),
+        dir.join("office.pem"),
+        dir.join("office.key"),
+    );
+    std::fs::write(&paths.0, ca_cert.pem()).unwrap();
+    std::fs::write(&paths.1, cert.pem()).unwrap();
+    std::fs::write(&paths.2, key.serialize_pem()).unwrap();
+    paths
+}
+
+/// `planner yard status` against `endpoint` with the Zenoh configuration `zenoh` (none: the
+/// yard's defaults, plain TCP).
+fn status_via(y: &Yard, endpoint: &str, zenoh: Option<&Path>) -> std::process::Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_planner"));
+    c.args(["yard", "status", "--json", "--connect", endpoint])
+        .args(["--yard", &y.yard_name(), "--key", KEY]);
+    if let Some(z) = zenoh {
+        c.arg("--zenoh-config").arg(z);
+    }
+    c.current_dir(root()).output().unwrap()
+}
+
+#[test]
+fn over_tls_with_passwords_the_office_answers_only_who_trusts_it_and_has_the_password() {
+    let mut y = Yard::new("tls");
+    // The transport is what is tested: always SQLite, so that it can run beside the delivery
+    // test when that one runs against a PostgreSQL server.
+    y.db = format!("sqlite://{}", y.dir.join("yard.db").display());
+    let (ca, cert, key) = certificates(&y.dir);
+    let users = y.dir.join("users.txt");
+    std::fs::write(&users, "alpha:the-right-password\n").unwrap();
+    let path = |p: &Path| serde_json::to_string(&p.to_string_lossy()).unwrap();
+    let office = y.dir.join("office.json5");
+    std::fs::write(
+        &office,
+        format!(
+            r#"{{mode: "peer", scouting: {{multicast: {{enabled: false}}}},
+              transport: {{link: {{tls: {{listen_private_key: {}, listen_certificate: {}}}}},
+                           auth: {{usrpwd: {{dictionary_file: {}}}}}}}}}"#,
+            path(&key),
+            path(&cert),
+            path(&users)
+        ),
+    )
+    .unwrap();
+    // What a crawler or a command is given: the CA to trust (or none) and its password.
+    let client = |name: &str, trust: bool, password: &str| {
+        let f = y.dir.join(format!("{name}.json5"));
+        let tls = if trust {
+            format!("tls: {{root_ca_certificate: {}}}", path(&ca))
+        } else {
+            "tls: {}".to_string()
+        };
+        std::fs::write(
+            &f,
+            format!(
+                r#"{{mode: "peer", scouting: {{multicast: {{enabled: false}}}},
+                  connect: {{timeout_ms: 5000, exit_on_failure: true}},
+                  transport: {{link: {{{tls}}},
+                               auth: {{usrpwd: {{user: "alpha", password: "{password}"}}}}}}}}"#
+            ),
+        )
+        .unwrap();
+        f
+    };
+    let right = client("right", true, "the-right-password");
+    let wrong = client("wrong", true, "a-guess");
+    let untrusting = client("untrusting", false, "the-right-password");
+    let port = free_port();
+    let log = std::fs::File::create(y.dir.join("office.log")).unwrap();
+    y.office = Some(
+        Command::new(env!("CARGO_BIN_EXE_planner"))
+            .args(["yard", "serve", "--db", &y.db])
+            .args(["--listen", &format!("tls/127.0.0.1:{port}")])
+            .args(["--http", &y.http, "--config"])
+            .arg(&y.config)
+            .arg("--zenoh-config")
+            .arg(&office)
+            .current_dir(root())
+            .stdout(Stdio::null())
+            .stderr(log)
+            .spawn()
+            .unwrap(),
+    );
+    let tls = format!("tls/localhost:{port}");
+    // The office up: a command over TLS that trusts its CA and has the password is answered.
+    let t0 = Instant::now();
+    let answered = loop {
+        let o = status_via(&y, &tls, Some(&right));
+        if o.status.success() {
+            break o;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "never answered over TLS: {}\noffice: {}",
+            String::from_utf8_lossy(&o.stderr),
+            std::fs::read_to_string(y.dir.join("office.log")).unwrap_or_default()
+        );
+        std::thread::sleep(Duration::from_millis(500));
+    };
+    let s: Value = serde_json::from_slice(&answered.stdout).unwrap();
+    assert!(s["plates"].is_array(), "{s}");
+    // The wrong password, a client that does not trust the office's CA, and plain TCP to the
+    // TLS port are not answered.
+    for (what, endpoint, zenoh) in [
+        ("the wrong password", tls.as_str(), Some(wrong.as_path())),
+        (
+            "no trust in the office's CA",
+            tls.as_str(),
+            Some(untrusting.as_path()),
+        ),
+        ("plain TCP", &format!("tcp/127.0.0.1:{port}"), None),
+    ] {
+        let o = status_via(&y, endpoint, zenoh);
+        assert!(
+            !o.status.success(),
+            "answered with {what}: {}",
+            String::from_utf8_lossy(&o.stdout)
+        );
+    }
+}
