@@ -8,7 +8,8 @@
 //! operations per pixel in a loop the compiler vectorises, streaming nothing but the output, a
 //! label byte and the field. The steps where the plate ends are then found by comparing whole
 //! rows, and only the few pixels about them are touched again (bleeding, occlusion, mixed
-//! pixels). Every buffer is reused: no allocation per frame once warm.
+//! pixels). Every buffer is reused: no allocation per frame once warm on one thread (the row
+//! pass on several, [`Renderer::with_threads`], starts their scoped threads each frame).
 
 use crate::field::{self, FIELD_ROWS, FIELD_UNIT, FIELD_WIDTH, HOLE_BITS, HOLE_CELL, HOLE_CELLS};
 use crate::profile::Profile;
