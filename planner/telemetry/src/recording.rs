@@ -191,7 +191,7 @@ pub struct Recording {
     statics: Option<Statics>,
     last_statics: Real,
     writer: Option<foxglove::McapWriterHandle<File>>,
-    /// Where every message after the first is logged.
+    /// The thread every message after those written at creation is logged on.
     bg: Background,
     tf: Arc<Channel<FrameTransforms>>,
     image: Arc<Channel<RawImage>>,
