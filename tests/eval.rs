@@ -55,11 +55,11 @@ fn the_papers_algorithm_drives_the_dynamic_test_with_the_papers_errors() {
 /// 240, 1708 and 886 lux).
 #[test]
 fn the_papers_algorithm_gives_table_4_on_the_calibrated_profiles() {
-    let edge = |name: &str| {
+    let edge = |name: &str, seed: u64| {
         let p = planner_scene::profile::by_name(name).unwrap();
-        eval::static_protocol(&p, Mode::Paper, 1)
+        eval::static_protocol(&p, Mode::Paper, seed)
     };
-    let at240 = edge("steel-240lux");
+    let at240 = edge("steel-240lux", 1);
     assert!((at240.edge_mm / 3.7 - 1.0).abs() <= 0.3, "{at240:?}");
     assert!((0.05..=0.2).contains(&at240.skew_deg), "{at240:?}");
     let order = [
@@ -73,13 +73,7 @@ fn the_papers_algorithm_gives_table_4_on_the_calibrated_profiles() {
     // lux, 2.8 and 2.5 mm in Table 4) by chance.
     let errors: Vec<f64> = order
         .iter()
-        .map(|n| {
-            let p = planner_scene::profile::by_name(n).unwrap();
-            (1..=3)
-                .map(|seed| eval::static_protocol(&p, Mode::Paper, seed).edge_mm)
-                .sum::<f64>()
-                / 3.0
-        })
+        .map(|n| (1..=3).map(|seed| edge(n, seed).edge_mm).sum::<f64>() / 3.0)
         .collect();
     assert!(
         errors.windows(2).all(|w| w[0] > w[1]),

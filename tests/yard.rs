@@ -98,20 +98,30 @@ impl Yard {
     }
 
     fn command(&self, args: &[&str]) -> std::process::Output {
-        Command::new(env!("CARGO_BIN_EXE_planner"))
-            .arg("yard")
-            .args(args)
-            .args([
-                "--connect",
-                &self.endpoint,
-                "--yard",
-                &self.yard_name(),
-                "--key",
-                KEY,
-            ])
-            .current_dir(root())
-            .output()
-            .unwrap()
+        self.command_via(args, &self.endpoint, None)
+    }
+
+    /// `planner yard ARGS` against `endpoint` with the Zenoh configuration `zenoh` (none: the
+    /// yard's defaults, plain TCP).
+    fn command_via(
+        &self,
+        args: &[&str],
+        endpoint: &str,
+        zenoh: Option<&Path>,
+    ) -> std::process::Output {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_planner"));
+        c.arg("yard").args(args).args([
+            "--connect",
+            endpoint,
+            "--yard",
+            &self.yard_name(),
+            "--key",
+            KEY,
+        ]);
+        if let Some(z) = zenoh {
+            c.arg("--zenoh-config").arg(z);
+        }
+        c.current_dir(root()).output().unwrap()
     }
 
     fn status(&self) -> Value {
@@ -467,18 +477,6 @@ fn certificates(dir: &Path) -> (PathBuf, PathBuf, PathBuf) {
     paths
 }
 
-/// `planner yard status` against `endpoint` with the Zenoh configuration `zenoh` (none: the
-/// yard's defaults, plain TCP).
-fn status_via(y: &Yard, endpoint: &str, zenoh: Option<&Path>) -> std::process::Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_planner"));
-    c.args(["yard", "status", "--json", "--connect", endpoint])
-        .args(["--yard", &y.yard_name(), "--key", KEY]);
-    if let Some(z) = zenoh {
-        c.arg("--zenoh-config").arg(z);
-    }
-    c.current_dir(root()).output().unwrap()
-}
-
 #[test]
 fn over_tls_with_passwords_the_office_answers_only_who_trusts_it_and_has_the_password() {
     let mut y = Yard::new("tls");
@@ -545,7 +543,7 @@ fn over_tls_with_passwords_the_office_answers_only_who_trusts_it_and_has_the_pas
     // The office up: a command over TLS that trusts its CA and has the password is answered.
     let t0 = Instant::now();
     let answered = loop {
-        let o = status_via(&y, &tls, Some(&right));
+        let o = y.command_via(&["status", "--json"], &tls, Some(&right));
         if o.status.success() {
             break o;
         }
@@ -570,7 +568,7 @@ fn over_tls_with_passwords_the_office_answers_only_who_trusts_it_and_has_the_pas
         ),
         ("plain TCP", &format!("tcp/127.0.0.1:{port}"), None),
     ] {
-        let o = status_via(&y, endpoint, zenoh);
+        let o = y.command_via(&["status", "--json"], endpoint, zenoh);
         assert!(
             !o.status.success(),
             "answered with {what}: {}",

@@ -436,12 +436,11 @@ impl Recording {
     /// Logs `msg` on `channel` at `ns`, on the logging thread.
     fn send<T: foxglove::Encode + Send + Sync + 'static>(
         &mut self,
-        channel: &Arc<Channel<T>>,
+        channel: Arc<Channel<T>>,
         msg: T,
         ns: u64,
     ) {
-        let c = channel.clone();
-        self.bg.run(move || c.log_with_time(&msg, ns));
+        self.bg.run(move || channel.log_with_time(&msg, ns));
     }
 }
 
@@ -458,8 +457,8 @@ impl Telemetry for Recording {
         {
             self.last_statics = k.t;
             let ns = self.ns(k.t);
-            self.send(&tf_static, camera, ns);
-            self.send(&scene, drawn, ns);
+            self.send(tf_static, camera, ns);
+            self.send(scene, drawn, ns);
         }
         let at = self.stamp(k.t);
         let mut transforms = vec![
@@ -481,8 +480,11 @@ impl Telemetry for Recording {
                 yaw(tp.heading),
             ));
         }
-        let (tf, ns) = (self.tf.clone(), self.ns(k.t));
-        self.send(&tf, FrameTransforms { transforms }, ns);
+        self.send(
+            self.tf.clone(),
+            FrameTransforms { transforms },
+            self.ns(k.t),
+        );
         self.json(
             "/fusion/state",
             k.t,
@@ -514,9 +516,9 @@ impl Telemetry for Recording {
         // The message owns its pixels, so each image needs its own buffer.
         let pixels = depth_bytes(data);
         let frame_id = "camera_depth_optical_frame".to_string();
-        let (image, info, ns) = (self.image.clone(), self.info.clone(), self.ns(t));
+        let ns = self.ns(t);
         self.send(
-            &image,
+            self.image.clone(),
             RawImage {
                 timestamp: Some(self.stamp(t)),
                 frame_id: frame_id.clone(),
@@ -529,7 +531,7 @@ impl Telemetry for Recording {
             ns,
         );
         self.send(
-            &info,
+            self.info.clone(),
             CameraCalibration {
                 timestamp: Some(self.stamp(t)),
                 frame_id,
@@ -560,9 +562,9 @@ impl Telemetry for Recording {
             offset,
             r#type: NumericType::Float32 as i32,
         };
-        let (points, ns) = (self.points.clone(), self.ns(t));
+        let ns = self.ns(t);
         self.send(
-            &points,
+            self.points.clone(),
             PointCloud {
                 timestamp: Some(self.stamp(t)),
                 frame_id: "base_link".into(),
@@ -651,9 +653,9 @@ impl Telemetry for Recording {
 
     /// A log line (`/rosout`).
     fn log(&mut self, t: Real, level: Level, text: &str) {
-        let (log, ns) = (self.log.clone(), self.ns(t));
+        let ns = self.ns(t);
         self.send(
-            &log,
+            self.log.clone(),
             Log {
                 timestamp: Some(self.stamp(t)),
                 level: level as i32,
