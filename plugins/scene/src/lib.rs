@@ -125,6 +125,7 @@ pub fn to_plate(pose: &Pose2, p: Point3) -> Point2 {
 mod tests {
     use super::*;
     use planner_sdk::math::Vector3;
+    use planner_sdk::{Regions, Window};
 
     fn shot() -> Shot {
         Shot {
@@ -204,6 +205,133 @@ mod tests {
                 assert!(one.iter().any(|&d| d > 0), "{name}: an empty frame");
                 assert!(one == three, "{name} at x = {x}: the frames differ");
             }
+        }
+    }
+
+    /// Windows as a localizer asks (a sparse grid of rows, a band along the followed edge, a
+    /// block about the edge ahead), and windows that end a few pixels short of the plate's
+    /// steps in the exact frame, on either side, along rows and down columns: where a bleed,
+    /// an occlusion band or a mixed pixel comes into a window from outside it.
+    fn regions_about_the_steps(scene: &Scene, s: &Shot) -> [Regions; 3] {
+        let mut r = Regions::default();
+        let window = |rows: std::ops::Range<u32>, row_step, cols: std::ops::Range<u32>| Window {
+            rows,
+            row_step,
+            cols,
+        };
+        r.push(window(300..480, 6, 4..844));
+        r.push(window(200..300, 1, 301..517));
+        r.push(window(90..171, 1, 150..702));
+        let mut exact = Vec::new();
+        Renderer::render_exact(scene, s, &mut exact);
+        let (w, h) = (848usize, 480usize);
+        // A step between plate and floor: a jump of some per cent in depth (the depth's own
+        // gradient along the plate is a fraction of one).
+        let step =
+            |a: u16, b: u16| a > 0 && b > 0 && (a as f64 - b as f64).abs() > 0.02 * a.max(b) as f64;
+        // Apart by more than any reach, so that each window's neighbourhood is its own.
+        let (mut along, mut down) = (Regions::default(), Regions::default());
+        for v in (0..h).step_by(23) {
+            for j in 0..w - 1 {
+                if step(exact[v * w + j], exact[v * w + j + 1]) {
+                    let (v, j, k) = (v as u32, j as u32, (v % 7) as u32);
+                    // On the floor's side, where the plate reaches.
+                    if exact[v as usize * w + j as usize + 1] > exact[v as usize * w + j as usize] {
+                        along.push(window(v..v + 1, 1, j + 2 + k..j + 40 + k));
+                    } else {
+                        along.push(window(
+                            v..v + 1,
+                            1,
+                            j.saturating_sub(40 + k)..j.saturating_sub(k),
+                        ));
+                    }
+                    // One a row: a row holds the span from its first window to its last.
+                    break;
+                }
+            }
+        }
+        let mut next = 0;
+        for u in (0..w).step_by(5) {
+            for i in 0..h - 1 {
+                if i >= next && step(exact[i * w + u], exact[(i + 1) * w + u]) {
+                    let below_farther = exact[(i + 1) * w + u] > exact[i * w + u];
+                    let (i, k, u) = (i as u32, (u % 6) as u32, u as u32);
+                    if below_farther {
+                        down.push(window(i + 2 + k..i + 12 + k, 1, u..u + 1));
+                    } else {
+                        down.push(window(
+                            i.saturating_sub(10 + k)..i.saturating_sub(k),
+                            1,
+                            u..u + 1,
+                        ));
+                    }
+                    next = i as usize + 40;
+                    break;
+                }
+            }
+        }
+        [r, along, down]
+    }
+
+    #[test]
+    fn a_part_of_a_frame_rendered_on_its_own_is_that_part_of_the_whole_frame() {
+        let scene = Scene {
+            edge_radius: 0.003,
+            bow: 0.005,
+            ..Scene::flat(2.0, 1.0, 0.012)
+        };
+        let steel = profile::by_name("steel-240lux").unwrap();
+        // Every effect at once, strong: wide fattening with jitter, flying pixels, reflections,
+        // holes and the occlusion band.
+        let everything = Profile {
+            flying: 0.5,
+            specular: 0.05,
+            stereo: Stereo {
+                fattening_px: 4.0,
+                fattening_jitter_px: 2.0,
+                hole_fraction: 0.05,
+                ..steel.stereo
+            },
+            ..steel
+        };
+        for p in [
+            steel,
+            profile::by_name("aluminium-218lux").unwrap(),
+            profile::by_name("steel-2lux").unwrap(),
+            profile::by_name("steel-2lux-per-pixel").unwrap(),
+            everything,
+        ] {
+            let name = p.name;
+            let (mut whole, mut part) = (Vec::new(), [Vec::new(), Vec::new(), Vec::new()]);
+            let mut a = Renderer::new(5);
+            let mut b = [1, 2, 1].map(|n| Renderer::new(5).with_threads(n));
+            let (mut differ, mut held) = (0, 0);
+            for (i, x) in [0.4, 1.55, 1.3, 1.7].into_iter().enumerate() {
+                let s = Shot {
+                    pose: Pose2::new(x, 0.25 + 0.1 * i as f64, 0.05 + 0.4 * i as f64),
+                    ..shot()
+                };
+                a.render(&scene, &s, &p, &mut whole);
+                for (n, r) in regions_about_the_steps(&scene, &s).iter().enumerate() {
+                    // Each set on a renderer of its own; the second frame whole: the frame
+                    // after must not change either.
+                    b[n].render_in(&scene, &s, &p, (i != 1).then_some(r), &mut part[n]);
+                    for v in 0..480u32 {
+                        for u in r.span(v).start..r.span(v).end.min(848) {
+                            let k = (v * 848 + u) as usize;
+                            differ += usize::from(whole[k] != part[n][k]);
+                            held += 1;
+                        }
+                    }
+                    assert!(
+                        r.pixels(848, 480) < 848 * 480 / 2,
+                        "{name}: {}",
+                        r.pixels(848, 480)
+                    );
+                }
+                assert!(whole.iter().any(|&d| d > 0), "{name}: an empty frame");
+            }
+            assert_eq!(differ, 0, "{name}: {differ} of {held} pixels differ");
         }
     }
 

@@ -13,8 +13,11 @@
 
 use crate::field::{self, FIELD_ROWS, FIELD_UNIT, FIELD_WIDTH, HOLE_BITS, HOLE_CELL, HOLE_CELLS};
 use crate::profile::Profile;
+use crate::rng::hashed;
 use crate::{BASELINE, Rng, Scene, Shot};
+use planner_sdk::Regions;
 use planner_sdk::math::{Point2, Rotation3, Vector3};
+use std::ops::Range;
 use std::sync::Arc;
 
 /// Size of the per-pixel white-noise tables (a power of two, longer than any image row).
@@ -23,6 +26,17 @@ const TABLE: usize = 1 << 16;
 /// Labels of a pixel: floor (or nothing) and plate top (bled pixels count as plate).
 const FLOOR: u8 = 0;
 const PLATE: u8 = 1;
+
+/// Widest occlusion band drawn, pixels. A wider one needs a step of more than 1.5 m⁻¹ in inverse
+/// depth at the reference D435's f·B, beyond any plate seen from a crawler; the bound is what
+/// lets a part of a frame be rendered on its own exactly (see [`Renderer::render_in`]).
+const MAX_BAND: usize = 32;
+
+/// Salts of a step's hashed draws: mixed pixel at its near and far side (whether, and where
+/// between the two surfaces), and the occlusion band's dithered width.
+const SALT_FLYING: u64 = 0;
+const SALT_BAND: u64 = 4;
+const SALT_SPECULAR: u64 = 5;
 
 /// The hole mask's setting: share and blob size.
 type HoleKey = (f64, f64);
@@ -47,6 +61,12 @@ pub struct Renderer {
     reach_cols: Vec<usize>,
     /// Per frame: the vertical steps (pixel index, +1 plate above / −1 plate below).
     steps: Vec<(u32, i8)>,
+    /// Per frame: the columns rendered of each row (all of them for a whole frame), and each
+    /// row's columns asked for widened along the row.
+    spans: Vec<(u32, u32)>,
+    wide: Vec<(usize, usize)>,
+    /// Per frame: the seed of the draws made per pixel or per step ([`hashed`]).
+    seed: u64,
     /// Per-pixel tables, 16 bits a value so that both stay in the second-level cache: unit
     /// normals in steps of [`FIELD_UNIT`], uniforms in steps of 2⁻¹⁶.
     normals: Vec<i16>,
@@ -341,33 +361,36 @@ fn geometry_row<const SHAPED: bool, const HOLES: bool>(
     first as usize..(last as usize).max(first as usize)
 }
 
-/// The row pass: geometry, error, dropout, quantisation and holes of row `v` into `out`
-/// and `label` (that row's).
+/// The row pass: geometry, error, dropout, quantisation and holes of the columns `span` of row
+/// `v` into `out` and `label` (that row's, whole). `span` starts at a multiple of four.
 #[inline(never)]
+#[allow(clippy::too_many_arguments)]
 fn row(
     t: &Tables<'_>,
     f: &Frame,
     profile: &Profile,
     v: usize,
+    span: Range<usize>,
     out: &mut [u16],
     label: &mut [u8],
     scratch: &mut Scratch,
 ) {
     let w = t.cols.len();
+    let (s0, n) = (span.start, span.len());
     let (on, ou) = t.offsets[v];
-    let white = &t.normals[on as usize..on as usize + w];
-    let bits = &t.uniforms[ou as usize..ou as usize + w];
+    let white = &t.normals[on as usize + s0..on as usize + span.end];
+    let bits = &t.uniforms[ou as usize + s0..ou as usize + span.end];
     let corr: &[i16] = match t.field {
         Some(g) => {
             let r = ((f.field_y + v) & (FIELD_ROWS - 1)) * FIELD_WIDTH + f.field_x;
-            &g[r..r + w]
+            &g[r + s0..r + span.end]
         }
-        None => &t.no_field[..w],
+        None => &t.no_field[..n],
     };
-    let cols = &t.cols[..w];
-    let label = &mut label[..w];
-    let (cells, zs) = (&mut scratch.cells[..w], &mut scratch.zs[..w]);
-    let out = &mut out[..w];
+    let cols = &t.cols[span.clone()];
+    let label = &mut label[span.clone()];
+    let (cells, zs) = (&mut scratch.cells[..n], &mut scratch.zs[..n]);
+    let out = &mut out[span.clone()];
     let vf = v as f32;
     // The dropout's grazing term varies slowly along a row: a quadratic through its values
     // at both ends and the middle stands for it.
@@ -399,13 +422,14 @@ fn row(
     if let Some(mask) = t.holes {
         // Blobs of the plate surface that return no depth, fixed to the plate (the row
         // loop gave each pixel its cell). A blob spans many pixels: a look-up serves four,
-        // at columns that are multiples of four, only where the row meets the plate.
+        // at columns that are multiples of four (of the span, which starts at one), only
+        // where the row meets the plate.
         let mask = &mask[..HOLE_CELLS * HOLE_CELLS / 8];
         let mut u = plate.start & !3;
         while u < plate.end {
             let c = cells[u] as usize;
             if mask[c >> 3] >> (c & 7) & 1 != 0 {
-                let end = (u + 4).min(w);
+                let end = (u + 4).min(n);
                 for (o, &l) in out[u..end].iter_mut().zip(&label[u..end]) {
                     if l == PLATE {
                         *o = 0;
@@ -441,6 +465,9 @@ impl Renderer {
             threads: 1,
             offsets: Vec::new(),
             steps: Vec::new(),
+            spans: Vec::new(),
+            wide: Vec::new(),
+            seed: 0,
             reach_rows: Vec::new(),
             reach_cols: Vec::new(),
             normals,
@@ -570,6 +597,24 @@ impl Renderer {
 
     /// Renders one frame into `out` (resized to width × height): Z16 values in depth units.
     pub fn render(&mut self, scene: &Scene, shot: &Shot, profile: &Profile, out: &mut Vec<u16>) {
+        self.render_in(scene, shot, profile, None, out);
+    }
+
+    /// Renders the pixels `regions` holds (every pixel with `None`) into `out`, resized to
+    /// width × height; the others keep what they held. Each pixel held is exactly what the
+    /// whole frame would give it, and the renderer's draws do not depend on the regions, so
+    /// the frames after are the same too: around the regions it renders the pixels the camera
+    /// effects reach them from (a bleed's reach and the widest occlusion band along a row, the
+    /// reach down a column), and what is drawn per pixel or per step is hashed from the frame's
+    /// seed and the pixel rather than drawn in turn.
+    pub fn render_in(
+        &mut self,
+        scene: &Scene,
+        shot: &Shot,
+        profile: &Profile,
+        regions: Option<&Regions>,
+        out: &mut Vec<u16>,
+    ) {
         self.fields(profile);
         let k = shot.intrinsics;
         let (w, h) = (k.width as usize, k.height as usize);
@@ -594,6 +639,14 @@ impl Renderer {
             let b = (self.rng.next_u64() % (TABLE - w) as u64) as u32;
             self.offsets.push((a, b));
         }
+        self.seed = self.rng.next_u64();
+        let mut reach = std::mem::take(&mut self.reach_rows);
+        self.reaches(&profile.stereo, h, &mut reach);
+        self.reach_rows = reach;
+        let mut reach = std::mem::take(&mut self.reach_cols);
+        self.reaches(&profile.stereo, w, &mut reach);
+        self.reach_cols = reach;
+        self.spans(regions, w, h);
         let tables = Tables {
             cols: &self.cols,
             offsets: &self.offsets,
@@ -610,10 +663,22 @@ impl Renderer {
         // Rows are independent: in bands, one a thread, the last on this one. Each pixel's
         // draws are fixed by its row's offsets, so the frame does not depend on the threads.
         let band = h.div_ceil(threads);
-        let (t, f_ref) = (&tables, &f);
+        let (t, f_ref, spans) = (&tables, &f, &self.spans);
         let rows = move |first: usize, out: &mut [u16], label: &mut [u8], scratch: &mut Scratch| {
             for (j, (o, l)) in out.chunks_mut(w).zip(label.chunks_mut(w)).enumerate() {
-                row(t, f_ref, profile, first + j, o, l, scratch);
+                let (a, b) = spans[first + j];
+                if a < b {
+                    row(
+                        t,
+                        f_ref,
+                        profile,
+                        first + j,
+                        a as usize..b as usize,
+                        o,
+                        l,
+                        scratch,
+                    );
+                }
             }
         };
         if threads == 1 {
@@ -638,26 +703,69 @@ impl Renderer {
         if profile.specular > 0.0 {
             self.specular(&f, profile, out, w, h);
         }
-        let mut reach = std::mem::take(&mut self.reach_rows);
-        self.reaches(&profile.stereo, h, &mut reach);
-        self.reach_rows = reach;
-        let mut reach = std::mem::take(&mut self.reach_cols);
-        self.reaches(&profile.stereo, w, &mut reach);
-        self.reach_cols = reach;
         self.steps_along_rows(&f, profile, out, w, h);
         self.steps_down_columns(&f, profile, out, w, h);
     }
 
+    /// The columns to render of each row: all of them, or those of `regions` widened by what
+    /// reaches them. Along a row a pixel is reached from a step up to a bleed's reach or the
+    /// widest occlusion band away, and that step's row from its own steps a reach further; down
+    /// a column from a step a column's reach away. Spans start at a multiple of four (the holes'
+    /// look-ups are).
+    fn spans(&mut self, regions: Option<&Regions>, w: usize, h: usize) {
+        self.spans.clear();
+        let Some(r) = regions else {
+            self.spans.resize(h, (0, w as u32));
+            return;
+        };
+        let along = 2 * self.reach_rows.iter().copied().max().unwrap_or(0) + MAX_BAND + 1;
+        let down = self.reach_cols.iter().copied().max().unwrap_or(0) + 1;
+        let mut wide = std::mem::take(&mut self.wide);
+        wide.clear();
+        wide.extend((0..h).map(|v| {
+            let s = r.span(v as u32);
+            let (a, b) = (s.start as usize, (s.end as usize).min(w));
+            if a < b {
+                (a.saturating_sub(along), (b + along).min(w))
+            } else {
+                (w, 0)
+            }
+        }));
+        for v in 0..h {
+            let (mut a, mut b) = (w, 0);
+            for &(x, y) in &wide[v.saturating_sub(down)..(v + down + 1).min(h)] {
+                a = a.min(x);
+                b = b.max(y);
+            }
+            self.spans.push(if a < b {
+                ((a & !3) as u32, b as u32)
+            } else {
+                (0, 0)
+            });
+        }
+        self.wide = wide;
+    }
+
+    /// Whether column `u` of row `v` was rendered.
+    fn rendered(&self, u: isize, v: isize) -> bool {
+        v >= 0
+            && (v as usize) < self.spans.len()
+            && u >= self.spans[v as usize].0 as isize
+            && u < self.spans[v as usize].1 as isize
+    }
+
     /// A reflection of something elsewhere: a confident, wrong depth, on pixels with one at
-    /// grazing incidence. Row by row after the row pass, on this thread: its draws come from
-    /// the frame's one generator, in order.
+    /// grazing incidence. After the row pass, on this thread.
     fn specular(&mut self, f: &Frame, profile: &Profile, out: &mut [u16], w: usize, h: usize) {
         for v in 0..h {
             let vf = v as f32;
-            for (u, o) in out[v * w..(v + 1) * w].iter_mut().enumerate() {
+            let (a, b) = self.spans[v];
+            for u in a as usize..b as usize {
+                let o = &mut out[v * w + u];
                 let cos = f.cos_incidence(f.ray(u as f32, vf));
-                if *o > 0 && self.rng.uniform() < profile.specular_at(cos) {
-                    let scale = 0.6 + 1.9 * self.rng.uniform();
+                let i = (v * w + u) as u64;
+                if *o > 0 && hashed(self.seed, i, SALT_SPECULAR) < profile.specular_at(cos) {
+                    let scale = 0.6 + 1.9 * hashed(self.seed, i, SALT_SPECULAR + 1);
                     *o = (*o as f64 * scale).min(u16::MAX as f64) as u16;
                 }
             }
@@ -675,12 +783,13 @@ impl Renderer {
         let mut found: [(usize, bool); 16] = [(0, false); 16];
         for v in 0..h {
             let row = v * w;
+            let (s0, s1) = (self.spans[v].0 as usize, self.spans[v].1 as usize);
             let mut n = 0;
             {
                 let lab = &self.label[row..row + w];
-                let mut u = 0;
-                while u + 1 < w && n < found.len() {
-                    let end = (u + 32).min(w - 1);
+                let mut u = s0;
+                while u + 1 < s1 && n < found.len() {
+                    let end = (u + 32).min(s1 - 1);
                     if differ(&lab[u..end], &lab[u + 1..end + 1]) {
                         for j in u..end {
                             if lab[j] != lab[j + 1] && n < found.len() {
@@ -702,10 +811,13 @@ impl Renderer {
                 };
                 let hn = f.hit(f.ray(near as f32, vf));
                 let hf = f.hit(f.ray(far as f32, vf));
+                // This step's own draws, whatever else of the frame is rendered.
+                let draw = |salt: u64| hashed(self.seed, (row + j) as u64, salt);
                 if p.flying > 0.0 {
-                    for (i, hit) in [(near, hn), (far as usize, hf)] {
-                        if self.chance(p.flying) {
-                            let t = self.rng.uniform() as f32;
+                    for (k, (i, hit)) in [(near, hn), (far as usize, hf)].into_iter().enumerate() {
+                        let salt = SALT_FLYING + 2 * k as u64;
+                        if draw(salt) < p.flying {
+                            let t = draw(salt + 1) as f32;
                             let z = hit.plate + (hit.floor - hit.plate) * t;
                             self.repaint(f, out, w, i, v, z);
                         }
@@ -714,11 +826,13 @@ impl Renderer {
                 if !plate_left && s.occlusion && fb > 0.0 {
                     // Left of a nearer surface the right imager sees the nearer one: no match
                     // over the disparity difference, f·B·(1/Z_near − 1/Z_far) pixels.
-                    let band = fb * (1.0 / hn.plate - 1.0 / hf.floor);
-                    let band = self.dither(band.max(0.0) as f64);
+                    let band = (fb * (1.0 / hn.plate - 1.0 / hf.floor)).max(0.0) as f64;
+                    let whole = band.floor();
+                    let band = (whole as usize + usize::from(draw(SALT_BAND) < band - whole))
+                        .min(MAX_BAND);
                     for m in 0..band as isize {
                         let i = far - m;
-                        if i < 0 || self.label[row + i as usize] != FLOOR {
+                        if i < s0 as isize || self.label[row + i as usize] != FLOOR {
                             break;
                         }
                         out[row + i as usize] = 0;
@@ -727,7 +841,8 @@ impl Renderer {
                 }
                 let mut i = far;
                 for _ in 0..reach {
-                    if i < 0 || i as usize >= w || self.label[row + i as usize] != FLOOR {
+                    if i < s0 as isize || i as usize >= s1 || self.label[row + i as usize] != FLOOR
+                    {
                         break;
                     }
                     let hit = f.hit(f.ray(i as f32, vf));
@@ -749,9 +864,11 @@ impl Renderer {
         self.steps.clear();
         for v in 0..h.saturating_sub(1) {
             let (a, b) = (v * w, (v + 1) * w);
-            let mut u = 0;
-            while u < w {
-                let end = (u + 32).min(w);
+            // Where both rows were rendered.
+            let mut u = self.spans[v].0.max(self.spans[v + 1].0) as usize;
+            let last = self.spans[v].1.min(self.spans[v + 1].1) as usize;
+            while u < last {
+                let end = (u + 32).min(last);
                 if differ(&self.label[a + u..a + end], &self.label[b + u..b + end]) {
                     for j in u..end {
                         let (up, down) = (self.label[a + j], self.label[b + j]);
@@ -772,7 +889,7 @@ impl Renderer {
             let (u, mut v) = (start as usize % w, (start as usize / w) as isize);
             let reach = self.reach_cols[u];
             for _ in 0..reach {
-                if v < 0 || v as usize >= h || self.label[v as usize * w + u] != FLOOR {
+                if !self.rendered(u as isize, v) || self.label[v as usize * w + u] != FLOOR {
                     break;
                 }
                 let hit = f.hit(f.ray(u as f32, v as f32));

@@ -74,6 +74,18 @@ impl Rng {
     }
 }
 
+/// A uniform in [0, 1) fixed by `seed`, `index` and `salt` alone (SplitMix64 of the three): a
+/// draw that does not depend on which other draws were made, so a part of a frame rendered on
+/// its own gets the draws the whole frame would give it.
+pub fn hashed(seed: u64, index: u64, salt: u64) -> f64 {
+    let mut z =
+        seed ^ index.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ salt.wrapping_mul(0xD1B5_4A32_D192_ED03);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    (z >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -93,5 +105,20 @@ mod tests {
         );
         let u: Vec<f64> = (0..n).map(|_| a.uniform()).collect();
         assert!(u.iter().all(|v| (0.0..1.0).contains(v)));
+    }
+
+    #[test]
+    fn hashed_draws_are_uniform_and_differ_by_each_input() {
+        let n = 20000;
+        let u: Vec<f64> = (0..n).map(|i| hashed(7, i, 0)).collect();
+        let mean = u.iter().sum::<f64>() / n as f64;
+        assert!(u.iter().all(|v| (0.0..1.0).contains(v)));
+        assert!((mean - 0.5).abs() < 0.01, "{mean}");
+        let below = u.iter().filter(|&&v| v < 0.1).count() as f64 / n as f64;
+        assert!((below - 0.1).abs() < 0.01, "{below}");
+        assert_eq!(hashed(7, 3, 1), hashed(7, 3, 1));
+        assert_ne!(hashed(7, 3, 1), hashed(8, 3, 1));
+        assert_ne!(hashed(7, 3, 1), hashed(7, 4, 1));
+        assert_ne!(hashed(7, 3, 1), hashed(7, 3, 2));
     }
 }

@@ -3,7 +3,7 @@
 //! Everything a plugin and the engine exchange is defined here, in the units and frames of the
 //! project's conventions: the plate frame and its named edges ([`frames`]), poses ([`pose`]), what
 //! a localizer reports ([`estimate`]), what the engine asks a leg to do ([`leg`]), the camera
-//! model a frame source hands over ([`camera`]), the plugin traits ([`localization`], [`drive`], [`probe`], [`source`]) and the
+//! model a frame source hands over ([`camera`]), the plugin traits ([`localization`], [`drive`], [`probe`], [`source`]), the pixels a localizer reads ([`regions`]) and the
 //! errors a plugin returns ([`error`]).
 //!
 //! Numbers are SI inside (metres, radians, seconds); the serialised forms of these types use
@@ -63,6 +63,7 @@ pub mod localization;
 pub mod math;
 pub mod pose;
 pub mod probe;
+pub mod regions;
 pub mod source;
 
 pub use camera::{CameraMount, DepthFrame, Intrinsics};
@@ -74,4 +75,5 @@ pub use leg::{Guidance, LegDescription, LegKind, StopCondition};
 pub use localization::{LocalizationContext, Localizer};
 pub use pose::Pose2;
 pub use probe::{GaugeReading, Indication, Probe, ScanSample, Specimen};
+pub use regions::{Regions, Window};
 pub use source::FrameSource;

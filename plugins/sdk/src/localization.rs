@@ -1,10 +1,11 @@
 //! The localization plugin trait: one depth frame and its context in, an estimate or a refusal out.
 
-use crate::camera::{CameraMount, DepthFrame};
+use crate::camera::{CameraMount, DepthFrame, Intrinsics};
 use crate::error::PluginError;
 use crate::estimate::{EdgeEstimate, Localization};
 use crate::frames::EdgeSide;
 use crate::math::{Point3, Real};
+use crate::regions::Regions;
 
 /// Everything a localizer knows about the frame beyond its pixels.
 #[derive(Debug, Clone, Copy)]
@@ -49,5 +50,17 @@ pub trait Localizer {
     /// localizer's evidence. Empty when the plugin does not say (ABI 1.0 does not carry them).
     fn edge_points(&self) -> &[Point3] {
         &[]
+    }
+
+    /// The pixels the next [`Localizer::localize`] with this context will read of a frame with
+    /// these intrinsics, if the localizer can say; it then reads no others, so a frame source
+    /// may leave the rest unmade. `None` (the default): it may read any.
+    fn regions(
+        &mut self,
+        intrinsics: &Intrinsics,
+        context: &LocalizationContext<'_>,
+    ) -> Option<&Regions> {
+        let _ = (intrinsics, context);
+        None
     }
 }

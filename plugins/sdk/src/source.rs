@@ -4,6 +4,7 @@
 use crate::camera::Intrinsics;
 use crate::error::PluginError;
 use crate::math::Real;
+use crate::regions::Regions;
 
 /// A source of depth frames.
 pub trait FrameSource {
@@ -22,4 +23,11 @@ pub trait FrameSource {
     /// The frame for time `time_s`, or `None` when no frame came. The slice lives until the
     /// next call.
     fn frame(&mut self, time_s: Real) -> Result<Option<&[u16]>, PluginError>;
+    /// The frame for time `time_s` where only the pixels `regions` holds are needed: the others
+    /// may hold anything. A source that can make fewer pixels (the simulator) makes only those;
+    /// the default sends the whole frame.
+    fn frame_in(&mut self, time_s: Real, regions: &Regions) -> Result<Option<&[u16]>, PluginError> {
+        let _ = regions;
+        self.frame(time_s)
+    }
 }
