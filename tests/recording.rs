@@ -169,6 +169,33 @@ fn identical_simulated_runs_record_identical_files_with_every_channel() {
 }
 
 #[test]
+fn frames_rendered_only_where_the_localizer_reads_give_the_run_of_whole_frames() {
+    // Recording every image, every frame is made whole; recording none, only the first (no
+    // intrinsics yet to make regions for) is.
+    let whole = short_mission("whole");
+    let text = std::fs::read_to_string(&whole)
+        .unwrap()
+        .replace("  depth_image_every: 1\n", "  depth_image_every: 0\n");
+    let part = mission_file("mcap", "part", &text);
+    let (a, b) = (out_dir("whole"), out_dir("part"));
+    run(&whole, &a);
+    run(&part, &b);
+    let (sa, sb) = (summary(&a), summary(&b));
+    let total = sa["frames"]["total"].as_u64().unwrap();
+    assert!(total > 150, "{total} frames");
+    assert_eq!(sa["frames"]["in_part"], 0);
+    assert_eq!(sb["frames"]["in_part"].as_u64(), Some(total - 1));
+    let track = |d: &Path| std::fs::read_to_string(d.join("track.csv")).unwrap();
+    assert!(
+        track(&a) == track(&b),
+        "the tracks differ: the localizer read a pixel its regions left out"
+    );
+    for k in ["localized", "refused", "total"] {
+        assert_eq!(sa["frames"][k], sb["frames"][k], "{k}");
+    }
+}
+
+#[test]
 fn a_run_killed_mid_way_leaves_a_file_readable_to_its_last_chunk() {
     let m = root().join("missions/receipt-2x1-steel.yaml");
     let out = out_dir("killed");

@@ -38,8 +38,9 @@ use planner_records::journal::Event;
 use planner_records::rows::{GaugeRow, ScanRow};
 use planner_sdk::math::{Point2, Real, Vector3};
 use planner_sdk::{
-    DepthFrame, EdgeEstimate, EdgeSide, EstimateQuality, Guidance, LegKind, Localization,
-    LocalizationContext, PluginError, Pose2, StopCondition, Travel, WheelSpeeds,
+    CameraMount, DepthFrame, EdgeEstimate, EdgeSide, EstimateQuality, Guidance, Intrinsics,
+    LegKind, Localization, LocalizationContext, PluginError, Pose2, StopCondition, Travel,
+    WheelSpeeds,
 };
 use records::Recorder;
 use serde::Serialize;
@@ -273,6 +274,8 @@ pub struct RunResult {
     pub frames: usize,
     /// Of which refused.
     pub refused_frames: usize,
+    /// Of which asked for only the pixels the localizer reads.
+    pub frames_in_part: usize,
     /// Gauges taken.
     pub gauges: Vec<GaugeTaken>,
     /// Indications seen.
@@ -497,6 +500,28 @@ impl LegFrame {
     }
 }
 
+/// A leg's localization context, owned, to go to the localizer's thread.
+#[derive(Clone, Copy)]
+struct Context {
+    mount: CameraMount,
+    thickness: Real,
+    side: EdgeSide,
+    raster_start: Real,
+    previous: EdgeEstimate,
+}
+
+impl Context {
+    fn get(&self) -> LocalizationContext<'_> {
+        LocalizationContext {
+            mount: &self.mount,
+            plate_thickness: self.thickness,
+            edge_side: self.side,
+            raster_start: Some(self.raster_start),
+            previous: Some(&self.previous),
+        }
+    }
+}
+
 struct Runner<'a> {
     plan: &'a Plan,
     b: &'a mut Backends,
@@ -511,6 +536,9 @@ struct Runner<'a> {
     pose: Pose2,
     driven: Real,
     frames: usize,
+    frames_in_part: usize,
+    /// The last frame's intrinsics: what the localizer's regions for the next are made for.
+    intrinsics: Option<Intrinsics>,
     refused_frames: usize,
     /// Frames on edge-following legs outside the blind stretch before an edge ahead, and of
     /// those the refused.
@@ -859,16 +887,46 @@ impl Runner<'_> {
             quality: EstimateQuality::default(),
         };
         let (t, within) = (self.t, self.within());
+        let context = Context {
+            mount: m.crawler.camera.mount,
+            thickness: m.plate.thickness,
+            side: lf.side,
+            raster_start,
+            previous,
+        };
+        // Unless an observer wants the image, the source need make only what the localizer
+        // reads (the simulator then renders only that).
+        let regions = match self.intrinsics {
+            Some(k) if !self.rec.wants_frame() => {
+                let got = self.b.localizer.call("regions", within, move |l| {
+                    l.regions(&k, &context.get()).cloned()
+                });
+                got.map_err(|e| self.failed(Part::Localizer, Failed::Call(e), Some(leg)))?
+                    .map(|r| (k, r))
+            }
+            _ => None,
+        };
         let got = self.b.source.call("frame", within, move |s| {
             let k = s.intrinsics();
-            s.frame(t).map(|f| (k, f.map(<[u16]>::to_vec)))
+            let frame = match &regions {
+                // Regions made for other intrinsics would not be the localizer's.
+                Some((made_for, r)) if *made_for == k => s.frame_in(t, r),
+                _ => s.frame(t),
+            };
+            let part = matches!(&regions, Some((made_for, _)) if *made_for == k);
+            frame.map(|f| (k, f.map(<[u16]>::to_vec), part))
         });
-        let (k, frame) = answered(got).map_err(|f| self.failed(Part::FrameSource, f, Some(leg)))?;
+        let (k, frame, part) =
+            answered(got).map_err(|f| self.failed(Part::FrameSource, f, Some(leg)))?;
         let Some(frame) = frame else {
             return Ok((None, Some("no frame".into())));
         };
-        self.rec.notify(|o| o.frame(t, &frame, &k));
-        let (mount, thickness, side) = (m.crawler.camera.mount, m.plate.thickness, lf.side);
+        if part {
+            self.frames_in_part += 1;
+        } else {
+            self.rec.notify(|o| o.frame(t, &frame, &k));
+        }
+        self.intrinsics = Some(k);
         self.frames += 1;
         let got = self.b.localizer.call("localize", within, move |l| {
             let frame = DepthFrame {
@@ -876,14 +934,7 @@ impl Runner<'_> {
                 intrinsics: &k,
                 time_s: t,
             };
-            let ctx = LocalizationContext {
-                mount: &mount,
-                plate_thickness: thickness,
-                edge_side: side,
-                raster_start: Some(raster_start),
-                previous: Some(&previous),
-            };
-            let result = l.localize(&frame, &ctx);
+            let result = l.localize(&frame, &context.get());
             (result, l.edge_points().to_vec())
         });
         let (result, points) =
@@ -1636,6 +1687,8 @@ pub fn run(
         ),
         driven: 0.0,
         frames: 0,
+        frames_in_part: 0,
+        intrinsics: None,
         refused_frames: 0,
         sighted: (0, 0),
         blind: BlindDistance::default(),
@@ -1871,6 +1924,7 @@ pub fn run(
         waited_s: r.started,
         frames: r.frames,
         refused_frames: r.refused_frames,
+        frames_in_part: r.frames_in_part,
         gauges: r.result_gauges,
         indications: r.indications,
         path: r.path,

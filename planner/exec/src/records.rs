@@ -259,6 +259,13 @@ impl Recorder {
         !self.observers.is_empty()
     }
 
+    /// Whether some observer wants the next frame whole (each is asked, every frame).
+    pub fn wants_frame(&mut self) -> bool {
+        self.observers
+            .iter_mut()
+            .fold(false, |any, o| o.wants_frame() | any)
+    }
+
     /// Tells every observer.
     pub fn notify(&mut self, mut f: impl FnMut(&mut dyn Telemetry)) {
         for o in &mut self.observers {

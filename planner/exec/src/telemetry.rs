@@ -146,7 +146,14 @@ pub trait Telemetry {
     fn name(&self) -> String;
     /// One control tick: pose, fused state, commands, drive state.
     fn tick(&mut self, k: &Tick<'_>);
-    /// A depth frame handed to the localizer, with its calibration.
+    /// Asked before each frame is taken: whether it wants that frame whole (to record or
+    /// publish the image). When no observer does, the frame source may make only the pixels
+    /// the localizer reads, and [`Telemetry::frame`] is not called for it.
+    fn wants_frame(&mut self) -> bool {
+        false
+    }
+    /// A depth frame handed to the localizer, whole, with its calibration: each frame some
+    /// observer wanted.
     fn frame(&mut self, _t: Real, _data: &[u16], _k: &Intrinsics) {}
     /// The edge points the localizer's fit used (crawler frame, plate surface).
     fn edge_points(&mut self, _t: Real, _pts: &[Point3]) {}

@@ -201,6 +201,8 @@ pub struct Recording {
     json: BTreeMap<&'static str, Arc<RawChannel>>,
     image_every: u32,
     frames: u64,
+    /// Whether the frame about to come is one whose image is recorded.
+    record_frame: bool,
     /// Unix time of run time 0, ns: what every log time and stamp counts from.
     epoch_ns: u64,
 }
@@ -403,6 +405,7 @@ impl Recording {
             json,
             image_every: m.recording.depth_image_every,
             frames: 0,
+            record_frame: false,
             epoch_ns,
         })
     }
@@ -507,10 +510,17 @@ impl Telemetry for Recording {
         self.bg.flush();
     }
 
+    /// Every `depth_image_every`th frame the localizer uses.
+    fn wants_frame(&mut self) -> bool {
+        self.frames += 1;
+        self.record_frame =
+            self.image_every != 0 && (self.frames - 1).is_multiple_of(self.image_every as u64);
+        self.record_frame
+    }
+
     /// A depth frame the localizer used (every `depth_image_every`th) with its calibration.
     fn frame(&mut self, t: Real, data: &[u16], k: &Intrinsics) {
-        self.frames += 1;
-        if self.image_every == 0 || !(self.frames - 1).is_multiple_of(self.image_every as u64) {
+        if !std::mem::take(&mut self.record_frame) {
             return;
         }
         // The message owns its pixels, so each image needs its own buffer.

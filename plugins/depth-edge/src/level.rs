@@ -9,7 +9,7 @@
 
 use crate::config::Config;
 use planner_sdk::math::{Matrix3, Matrix4, Point3, Rotation3, Vector3, Vector4};
-use planner_sdk::{CameraMount, DepthFrame, Intrinsics};
+use planner_sdk::{CameraMount, DepthFrame, Intrinsics, Window};
 
 /// What a pixel shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -58,6 +58,26 @@ pub struct Levelled {
 }
 
 impl Levelled {
+    /// The geometry the nominal mount gives, before a frame is levelled: a flat plate top at
+    /// the crawler's feet, the ordinary noise.
+    pub fn nominal(k: &Intrinsics, mount: &CameraMount, thickness: f64, cfg: &Config) -> Self {
+        Levelled {
+            centre: mount.position,
+            rotation: *mount.optical_to_crawler().matrix(),
+            plate_z: 0.0,
+            curvature: 0.0,
+            k: *k,
+            thickness,
+            residual: 0.0,
+            tilt: 0.0,
+            max_range: cfg.max_range_mm / 1000.0,
+            pitch: mount.pitch,
+            roll: mount.roll,
+            noise: 1.0,
+            fitted_to: 0.0,
+        }
+    }
+
     /// Depth noise (1 σ) at depth `z`, m.
     pub fn sigma(&self, z: f64) -> f64 {
         self.noise * planner_sdk::camera::depth_sigma(z, self.k.fx)
@@ -250,6 +270,19 @@ impl Samples {
     }
 }
 
+/// Every how many columns of the grid's rows the levelling samples.
+const GRID_COLUMN_STEP: usize = 8;
+
+/// The rows and columns the levelling samples: every sixth row of the lower 60 % of the image,
+/// where the plate near the crawler is, and on them every [`GRID_COLUMN_STEP`]th column.
+pub fn grid(k: &Intrinsics) -> Window {
+    Window {
+        rows: (k.height as f64 * 0.4) as u32..k.height,
+        row_step: 6,
+        cols: 4..k.width.saturating_sub(4),
+    }
+}
+
 /// Levels one frame. `buffers` are reused.
 pub fn level(
     frame: &DepthFrame<'_>,
@@ -260,34 +293,21 @@ pub fn level(
 ) -> Result<Levelled, LevelFailure> {
     // Each sample is kept with its plate band (the tolerance at its depth).
     let k = *frame.intrinsics;
-    let (w, h) = (k.width as usize, k.height as usize);
-    let nominal = *mount.optical_to_crawler().matrix();
+    let w = k.width as usize;
     let c = mount.position;
     let max_range = cfg.max_range_mm / 1000.0;
-    let mut lv = Levelled {
-        centre: c,
-        rotation: nominal,
-        plate_z: 0.0,
-        curvature: 0.0,
-        k,
-        thickness,
-        residual: 0.0,
-        tilt: 0.0,
-        max_range,
-        pitch: mount.pitch,
-        roll: mount.roll,
-        noise: 1.0,
-        fitted_to: 0.0,
-    };
+    let mut lv = Levelled::nominal(&k, mount, thickness, cfg);
     // A sparse grid over the lower part of the image, where the plate near the crawler is.
     buffers.clear();
-    let v0 = (h as f64 * 0.4) as usize;
+    let g = grid(&k);
     // Where the plate stands out of the noise, near the crawler.
     let near = 1.2_f64
         .min(max_range)
         .min(planner_sdk::camera::plate_visible_to(thickness, k.fx));
-    for v in (v0..h).step_by(6) {
-        for u in (4..w.saturating_sub(4)).step_by(8) {
+    for v in g.rows.clone().step_by(g.row_step as usize) {
+        let v = v as usize;
+        for u in g.cols.clone().step_by(GRID_COLUMN_STEP) {
+            let u = u as usize;
             let raw = frame.data[v * w + u];
             if raw == 0 {
                 continue;

@@ -17,6 +17,7 @@ pub mod config;
 pub mod fit;
 pub mod level;
 pub mod paper;
+pub mod reads;
 pub mod scan;
 
 pub use bleed::{Bleed, EdgeBleed};
@@ -25,20 +26,15 @@ pub use config::{Config, Mode};
 use level::Levelled;
 use planner_sdk::math::Point3;
 use planner_sdk::{
-    DepthFrame, EdgeEstimate, EstimateQuality, Localization, LocalizationContext, Localizer,
-    PluginError, Refusal,
+    DepthFrame, EdgeEstimate, EstimateQuality, Intrinsics, Localization, LocalizationContext,
+    Localizer, PluginError, Refusal, Regions,
 };
 
 /// The plugin's name as missions refer to it.
 pub const NAME: &str = "depth-edge";
 
-/// Nearest start of a shortened raster ahead of the crawler origin, m: the D435 on the reference
-/// mount sees the plate from about 0.23 m.
-const NEAREST_RASTER: f64 = 0.23;
 /// Shortest raster the noise may leave, m.
 const MIN_RASTER: f64 = 0.1;
-/// Fewest edge points on a raster shortened by the edge ahead.
-const MIN_SHORT_RASTER_POINTS: usize = 12;
 
 /// The depth-edge localizer with its reused buffers.
 #[derive(Debug)]
@@ -58,6 +54,8 @@ pub struct DepthEdge {
     raster: paper::Raster,
     best: Vec<f64>,
     steps: Vec<(u32, f64)>,
+    /// The pixels the robust mode reads of the frame at hand ([`reads`]).
+    regions: Regions,
 }
 
 fn refuse(reason: String, quality: Option<EstimateQuality>) -> Localization {
@@ -79,6 +77,7 @@ impl DepthEdge {
             raster: paper::Raster::default(),
             best: Vec::with_capacity(256),
             steps: Vec::with_capacity(1024),
+            regions: Regions::default(),
         }
     }
 
@@ -106,25 +105,35 @@ impl DepthEdge {
             .map(|(_, v)| v.clamp(0.0, lv.k.height as f64 - 1.0))
     }
 
+    /// Scan length from `start` in steps of `step`: `n`, or as far as the regions allow.
+    fn within(
+        regions: Option<&Regions>,
+        start: (isize, isize),
+        step: (isize, isize),
+        n: usize,
+    ) -> usize {
+        regions.map_or(n, |r| {
+            r.run(
+                (start.0 as i64, start.1 as i64),
+                (step.0 as i64, step.1 as i64),
+                n,
+            )
+        })
+    }
+
+    #[allow(clippy::too_many_arguments)]
     fn parallel_robust(
         &mut self,
         lv: &Levelled,
         frame: &DepthFrame<'_>,
         ctx: &LocalizationContext<'_>,
+        regions: Option<&Regions>,
         x0: f64,
         x1: f64,
     ) -> (scan::Seen, Option<fit::LineFit>) {
         let cfg = &self.cfg;
         let side = ctx.edge_side.sign();
         let w = lv.k.width as usize;
-        let predict = ctx
-            .previous
-            .filter(|p| p.edge_side == ctx.edge_side)
-            .map(|p| {
-                let b = -p.skew.tan();
-                (side * p.parallel_distance * (1.0 + b * b).sqrt(), b)
-            });
-        let search = cfg.search_mm / 1000.0;
         let mut seen = scan::Seen::default();
         self.image_parallel.clear();
         let mut outward = 1.0;
@@ -135,13 +144,7 @@ impl DepthEdge {
             if pc.x < x0 || pc.x > x1 {
                 continue;
             }
-            let (y_in, y_out) = match predict {
-                Some((a, b)) => {
-                    let y = a + b * pc.x;
-                    (y - side * search, y + side * search)
-                }
-                None => (side * 0.02, side * cfg.lateral_range_mm / 1000.0),
-            };
+            let (y_in, y_out) = reads::across(cfg, ctx, pc.x);
             let (Some(u_in), Some(u_out)) = (
                 Self::column(lv, Point3::new(pc.x, y_in, lv.plate_z)),
                 Self::column(lv, Point3::new(pc.x, y_out, lv.plate_z)),
@@ -151,6 +154,10 @@ impl DepthEdge {
             let step = if u_out >= u_in { 1 } else { -1 };
             let n = (u_out - u_in).abs() as usize + 1;
             let start = (u_in.round() as isize, v as isize);
+            let n = Self::within(regions, start, (step, 0), n);
+            if n == 0 {
+                continue;
+            }
             let Some((ue, ve)) = scan::scan(lv, frame.data, w, start, (step, 0), n, &mut seen)
             else {
                 continue;
@@ -190,10 +197,12 @@ impl DepthEdge {
         (seen, f)
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn ahead_robust(
         &mut self,
         lv: &Levelled,
         frame: &DepthFrame<'_>,
+        regions: Option<&Regions>,
         window: (f64, f64),
         tracked: bool,
         side: f64,
@@ -237,16 +246,19 @@ impl DepthEdge {
         let mut u = u_lo.floor() as isize;
         while u as f64 <= u_hi {
             let start = (u, v_near.round() as isize);
-            if let Some(found) = scan::step_scan(
-                lv,
-                frame.data,
-                w,
-                start,
-                (0, step),
-                n,
-                &mut seen,
-                &mut self.steps,
-            ) {
+            let n = Self::within(regions, start, (0, step), n);
+            if n > 0
+                && let Some(found) = scan::step_scan(
+                    lv,
+                    frame.data,
+                    w,
+                    start,
+                    (0, step),
+                    n,
+                    &mut seen,
+                    &mut self.steps,
+                )
+            {
                 self.image_ahead.push(found);
             }
             // Every other column where the edge is tracked; the search over the whole view,
@@ -316,35 +328,16 @@ impl DepthEdge {
             .then(|| f.distance())
     }
 
-    /// Furthest distance ahead on the axis at which the edge ahead can be answered: where the
-    /// plate's depth reaches [`scan::checkable_to`] or 85 % of the camera's range, m.
-    fn ahead_checkable_to(lv: &Levelled) -> f64 {
-        lv.distance_at_depth(scan::checkable_to(lv).min(0.85 * lv.max_range))
-    }
-
+    /// Localizes a levelled frame, reading only what `regions` holds when given.
     fn localize_levelled(
         &mut self,
         lv: &Levelled,
         frame: &DepthFrame<'_>,
         ctx: &LocalizationContext<'_>,
+        regions: Option<&Regions>,
     ) -> Localization {
         let cfg = self.cfg.clone();
-        let mut x0 = ctx.raster_start.unwrap_or(cfg.raster_start_mm / 1000.0);
-        let full = cfg.segments as f64 * cfg.segment_mm / 1000.0;
-        let mut x1 = x0 + full;
-        // Near the edge ahead the raster would run off the plate: end it short of that edge and,
-        // to keep 100 mm of it, slide its start back towards the crawler (never nearer than
-        // NEAREST_RASTER). Fewer rows are then needed in proportion.
-        let mut need = cfg.min_edge_points;
-        if let Some(ahead) = ctx.previous.and_then(|p| p.perpendicular_distance) {
-            let end = ahead - 0.02;
-            if end < x1 {
-                x1 = end.max(NEAREST_RASTER + 0.01);
-                x0 = x0.min((x1 - 0.1).max(NEAREST_RASTER));
-                let kept = ((x1 - x0) / full).clamp(0.0, 1.0);
-                need = ((need as f64 * kept).round() as usize).max(MIN_SHORT_RASTER_POINTS);
-            }
-        }
+        let reads::Raster { x0, mut x1, need } = reads::raster(&cfg, ctx);
         let mut quality = EstimateQuality {
             plane_residual: lv.residual,
             ..EstimateQuality::default()
@@ -372,7 +365,7 @@ impl DepthEdge {
         let side = ctx.edge_side.sign();
         let (missing_fraction, line) = match cfg.mode {
             Mode::Robust => {
-                let (seen, f) = self.parallel_robust(lv, frame, ctx, x0, x1);
+                let (seen, f) = self.parallel_robust(lv, frame, ctx, regions, x0, x1);
                 (seen.missing as f64 / seen.pixels.max(1) as f64, f)
             }
             Mode::Paper => {
@@ -499,29 +492,10 @@ impl DepthEdge {
             };
         let skew = -line.b.atan();
         // The edge ahead: around the previous estimate, or searched over the whole view.
-        let range = cfg.perpendicular_range_mm / 1000.0;
-        let far = (lv.max_range * lv.max_range - lv.centre.z * lv.centre.z)
-            .max(0.0)
-            .sqrt()
-            + lv.centre.x;
-        let tracked = ctx
-            .previous
-            .and_then(|p| p.perpendicular_distance)
-            .is_some();
-        let window = match ctx.previous.and_then(|p| p.perpendicular_distance) {
-            // Far ahead a row spans centimetres: the window keeps a score of rows either side
-            // of the step, which its least-squares placement needs in correlated noise.
-            Some(d) => {
-                let half = range.max(0.25 * d);
-                (d - half, d + half)
-            }
-            // The robust mode searches no further than a step could be believed (and a quarter
-            // beyond, for the floor behind it): scans past that find nothing it would answer.
-            None if cfg.mode == Mode::Robust => (0.2, far.min(1.25 * Self::ahead_checkable_to(lv))),
-            None => (0.2, far),
-        };
+        let (a, b, tracked) = reads::ahead_window(&cfg, lv, ctx);
+        let window = (a, b);
         let perpendicular_distance = match cfg.mode {
-            Mode::Robust => self.ahead_robust(lv, frame, window, tracked, side, &line),
+            Mode::Robust => self.ahead_robust(lv, frame, regions, window, tracked, side, &line),
             Mode::Paper => {
                 let (w, h) = (lv.k.width as usize, lv.k.height as usize);
                 let y0 = cfg.perpendicular_start_mm / 1000.0;
@@ -630,7 +604,7 @@ impl DepthEdge {
         };
         self.image_parallel.clear();
         self.image_ahead.clear();
-        let _ = self.localize_levelled(&lv, frame, &ctx);
+        let _ = self.localize_levelled(&lv, frame, &ctx, None);
         self.cfg.edge_bleed = kept;
         self.cfg.mode = mode;
         let side = ctx.edge_side.sign();
@@ -752,7 +726,27 @@ impl Localizer for DepthEdge {
                 ));
             }
         };
-        Ok(self.localize_levelled(&lv, frame, ctx))
+        // The robust mode reads only its regions, so that a source may make no more.
+        let regions = std::mem::take(&mut self.regions);
+        let answer = if self.cfg.mode == Mode::Robust {
+            let mut regions = regions;
+            reads::regions(&self.cfg, k, ctx, &mut regions);
+            let answer = self.localize_levelled(&lv, frame, ctx, Some(&regions));
+            self.regions = regions;
+            answer
+        } else {
+            self.regions = regions;
+            self.localize_levelled(&lv, frame, ctx, None)
+        };
+        Ok(answer)
+    }
+
+    fn regions(&mut self, k: &Intrinsics, ctx: &LocalizationContext<'_>) -> Option<&Regions> {
+        if self.cfg.mode != Mode::Robust {
+            return None;
+        }
+        reads::regions(&self.cfg, k, ctx, &mut self.regions);
+        Some(&self.regions)
     }
 }
 

@@ -103,6 +103,25 @@ impl Regions {
             };
             return n.min(room.max(0) as usize);
         }
+        if n == 0 {
+            return 0;
+        }
+        // Start and end in one window of whole rows: so is everything between.
+        let end = (
+            start.0 + step.0 * (n as i64 - 1),
+            start.1 + step.1 * (n as i64 - 1),
+        );
+        let within = |w: &Window, (u, v): (i64, i64)| {
+            (w.cols.start as i64..w.cols.end as i64).contains(&u)
+                && (w.rows.start as i64..w.rows.end as i64).contains(&v)
+        };
+        if self
+            .windows
+            .iter()
+            .any(|w| w.row_step == 1 && within(w, start) && within(w, end))
+        {
+            return n;
+        }
         (0..n)
             .take_while(|&i| {
                 let i = i as i64;
@@ -167,5 +186,7 @@ mod tests {
         assert_eq!(r.run((8, 10), (0, 3), 100), 4);
         assert_eq!(r.run((8, 10), (0, 1), 100), 1);
         assert_eq!(r.run((8, -1), (0, 1), 100), 0);
+        assert_eq!(r.run((35, 12), (0, 1), 2), 2, "within one window");
+        assert_eq!(r.run((35, 13), (0, -1), 5), 2);
     }
 }

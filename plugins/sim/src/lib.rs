@@ -12,7 +12,7 @@ pub use world::{Defect, DefectKind, World, WorldConfig};
 use planner_sdk::math::{Point2, Real};
 use planner_sdk::{
     Drive, DriveStatus, EncoderCounts, FrameSource, GaugeReading, Intrinsics, PluginError, Pose2,
-    Probe, ScanSample, WheelSpeeds,
+    Probe, Regions, ScanSample, WheelSpeeds,
 };
 use std::sync::{Arc, Mutex, MutexGuard};
 
@@ -131,6 +131,11 @@ impl FrameSource for SimCamera {
 
     fn frame(&mut self, time_s: Real) -> Result<Option<&[u16]>, PluginError> {
         lock(&self.world).render(time_s, &mut self.buffer);
+        Ok(Some(&self.buffer))
+    }
+
+    fn frame_in(&mut self, time_s: Real, regions: &Regions) -> Result<Option<&[u16]>, PluginError> {
+        lock(&self.world).render_in(time_s, Some(regions), &mut self.buffer);
         Ok(Some(&self.buffer))
     }
 }

@@ -4,7 +4,7 @@ use planner_scene::{Profile, Renderer, Rng, Scene, Shot};
 use planner_sdk::beam::Beam;
 use planner_sdk::math::{Point2, Point3, Real};
 use planner_sdk::{
-    CameraMount, EncoderCounts, GaugeReading, Indication, Intrinsics, Pose2, ScanSample,
+    CameraMount, EncoderCounts, GaugeReading, Indication, Intrinsics, Pose2, Regions, ScanSample,
     WheelSpeeds,
 };
 
@@ -297,6 +297,12 @@ impl World {
 
     /// Renders the camera's view from the true pose into `out`.
     pub fn render(&mut self, time: Real, out: &mut Vec<u16>) {
+        self.render_in(time, None, out);
+    }
+
+    /// Renders the pixels `regions` holds of the camera's view (all with `None`) into `out`;
+    /// each is what the whole view would give it ([`Renderer::render_in`]).
+    pub fn render_in(&mut self, time: Real, regions: Option<&Regions>, out: &mut Vec<u16>) {
         let k = self.cfg.intrinsics;
         if self.cfg.blank_frames_after.is_some_and(|t| time >= t) {
             out.clear();
@@ -321,7 +327,8 @@ impl World {
             intrinsics: k,
         };
         let profile = self.cfg.profile;
-        self.renderer.render(&self.scene, &shot, &profile, out);
+        self.renderer
+            .render_in(&self.scene, &shot, &profile, regions, out);
     }
 
     /// Where the probe truly is, plate m.

@@ -419,6 +419,11 @@ impl Telemetry for Bridge {
         }
     }
 
+    /// Every frame is published.
+    fn wants_frame(&mut self) -> bool {
+        true
+    }
+
     fn frame(&mut self, t: Real, data: &[u16], k: &Intrinsics) {
         let header = self.header(t, "camera_depth_optical_frame");
         let image = Image {
