@@ -896,8 +896,10 @@ impl Runner<'_> {
         };
         // Unless an observer wants the image, the source need make only what the localizer
         // reads (the simulator then renders only that).
+        // Every observer is asked every frame (the recording counts them so).
+        let whole = self.rec.wants_frame();
         let regions = match self.intrinsics {
-            Some(k) if !self.rec.wants_frame() => {
+            Some(k) if !whole => {
                 let got = self.b.localizer.call("regions", within, move |l| {
                     l.regions(&k, &context.get()).cloned()
                 });

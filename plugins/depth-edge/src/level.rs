@@ -283,11 +283,18 @@ pub fn grid(k: &Intrinsics) -> Window {
     }
 }
 
-/// Levels one frame. `buffers` are reused.
+/// How far short of the edge ahead the levelling stops sampling, m: the edge's place on the
+/// nominal mount (a camera a degree off moves it millimetres there), and across the view of a
+/// crawler 2° askew.
+const SHORT_OF_THE_EDGE_AHEAD: f64 = 0.05;
+
+/// Levels one frame; `ahead` is the distance to the edge ahead when the context knows it (the
+/// floor beyond it is not sampled). `buffers` are reused.
 pub fn level(
     frame: &DepthFrame<'_>,
     mount: &CameraMount,
     thickness: f64,
+    ahead: Option<f64>,
     cfg: &Config,
     buffers: &mut Samples,
 ) -> Result<Levelled, LevelFailure> {
@@ -320,6 +327,11 @@ pub fn level(
             // plate and half on the floor a thin plate's thickness below, must not fit.
             let band = lv.band(z).min(0.3 * thickness);
             let p = lv.point(u as f64, v as f64, z);
+            // Close to the edge ahead the floor beyond it fills much of the grid, and a plane
+            // tilted through plate and floor could explain as many samples as the plate.
+            if ahead.is_some_and(|a| p.x > a - SHORT_OF_THE_EDGE_AHEAD) {
+                continue;
+            }
             if buffers.pts.len().is_multiple_of(3) {
                 for (col, x) in buffers.score.iter_mut().zip([p.x, p.y, p.z, band]) {
                     col.push(x as f32);
@@ -543,7 +555,7 @@ mod tests {
             intrinsics: k,
             time_s: 0.0,
         };
-        level(&frame, &mount(), 0.012, &Config::default(), samples).unwrap()
+        level(&frame, &mount(), 0.012, None, &Config::default(), samples).unwrap()
     }
 
     fn nominal(k: Intrinsics) -> Levelled {
@@ -644,13 +656,14 @@ mod tests {
     fn near_the_edge_ahead_the_floor_beyond_it_does_not_tilt_the_plate() {
         // Half a metre before the edge ahead the floor beyond it fills most of the lower image:
         // a plane tilted through the plate near the crawler and the floor further off once
-        // caught as many samples as the plate and turned the levelled pitch by 5°.
+        // caught as many samples as the plate and turned the levelled pitch by 5°; nearer
+        // still, it did so unless the floor beyond the known edge is left out.
         let scene = Scene::flat(2.0, 1.0, 0.012);
         let k = Intrinsics::D435_848X480;
         let profile = planner_scene::profile::by_name("steel-240lux").unwrap();
         let mut worst: f64 = 0.0;
-        for i in 0..60u64 {
-            let ahead = 0.42 + 0.002 * i as f64;
+        for i in 0..90u64 {
+            let ahead = 0.36 + 0.002 * i as f64;
             let shot = Shot {
                 pose: Pose2::new(2.0 - ahead, 0.2, 0.0),
                 mount: mount(),
@@ -658,7 +671,21 @@ mod tests {
             };
             let mut data = Vec::new();
             Renderer::new(i).render(&scene, &shot, &profile, &mut data);
-            let lv = levelled(&data, &k, &mut Samples::default());
+            let frame = DepthFrame {
+                data: &data,
+                intrinsics: &k,
+                time_s: 0.0,
+            };
+            // The edge ahead as a tracking filter knows it, 10 mm off.
+            let lv = level(
+                &frame,
+                &mount(),
+                0.012,
+                Some(ahead + 0.01),
+                &Config::default(),
+                &mut Samples::default(),
+            )
+            .unwrap_or_else(|f| panic!("{ahead:.3} m ahead: {}", f.reason));
             worst = worst.max((lv.pitch - mount().pitch).abs().to_degrees());
             assert!(
                 lv.plate_z.abs() < 2e-3,

@@ -592,6 +592,7 @@ impl DepthEdge {
             frame,
             ctx.mount,
             ctx.plate_thickness,
+            ctx.previous.and_then(|p| p.perpendicular_distance),
             &self.cfg,
             &mut self.samples,
         )
@@ -712,6 +713,7 @@ impl Localizer for DepthEdge {
             frame,
             ctx.mount,
             ctx.plate_thickness,
+            ctx.previous.and_then(|p| p.perpendicular_distance),
             &self.cfg,
             &mut self.samples,
         ) {
@@ -762,6 +764,7 @@ pub fn plate_z_noise(
         frame,
         ctx.mount,
         ctx.plate_thickness,
+        ctx.previous.and_then(|p| p.perpendicular_distance),
         cfg,
         &mut level::Samples::default(),
     )

@@ -1,10 +1,10 @@
 //! One 848×480 depth frame of the paper's static placement, per profile family: the cost a
 //! simulated run pays ten times a second of mission time (one core; and the calibrated profile
-//! on two threads, as the simulator renders).
+//! on two threads, as the simulator renders); and the regions the robust localizer asks for.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use planner_scene::{Renderer, paper_plate, placements, profile, reference_mount};
-use planner_sdk::{EdgeSide, Intrinsics};
+use planner_sdk::{EdgeSide, Intrinsics, Regions, Window};
 use std::hint::black_box;
 
 fn render(c: &mut Criterion) {
@@ -50,5 +50,59 @@ fn render(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, render);
+/// The windows `depth-edge` asks for on the reference mount, the edge 0.2 m off on the right:
+/// tracking it with the edge ahead 1.1 m off, and searching for the edge ahead.
+fn localizer_regions(tracking: bool) -> Regions {
+    let mut r = Regions::default();
+    let window = |rows: std::ops::Range<u32>, cols| Window {
+        rows,
+        row_step: 1,
+        cols,
+    };
+    r.push(Window {
+        rows: 192..480,
+        row_step: 6,
+        cols: 4..844,
+    });
+    r.push(window(141..453, 448..848));
+    r.push(if tracking {
+        window(107..234, 183..666)
+    } else {
+        window(55..480, 0..848)
+    });
+    r
+}
+
+fn render_regions(c: &mut Criterion) {
+    let scene = paper_plate();
+    let shots = placements(
+        &scene,
+        &reference_mount(),
+        Intrinsics::D435_848X480,
+        EdgeSide::Right,
+        1,
+        8,
+    );
+    let p = profile::by_name("steel-240lux").expect("known profile");
+    for (what, tracking) in [("tracking", true), ("searching ahead", false)] {
+        let regions = localizer_regions(tracking);
+        let mut r = Renderer::new(3);
+        let mut out = Vec::new();
+        let mut i = 0;
+        c.bench_function(
+            &format!("render 848x480 steel-240lux, the localizer's regions {what}"),
+            |b| {
+                b.iter(|| {
+                    let mut shot = shots[i % shots.len()].shot;
+                    shot.mount = reference_mount();
+                    r.render_in(&scene, &shot, &p, Some(&regions), &mut out);
+                    i += 1;
+                    black_box(&out);
+                })
+            },
+        );
+    }
+}
+
+criterion_group!(benches, render, render_regions);
 criterion_main!(benches);

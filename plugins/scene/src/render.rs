@@ -424,19 +424,24 @@ fn row(
         // loop gave each pixel its cell). A blob spans many pixels: a look-up serves four,
         // at columns that are multiples of four (of the span, which starts at one), only
         // where the row meets the plate.
-        let mask = &mask[..HOLE_CELLS * HOLE_CELLS / 8];
-        let mut u = plate.start & !3;
-        while u < plate.end {
-            let c = cells[u] as usize;
+        // Fixed sizes and chunks, so that the loop carries no bounds checks.
+        let mask: &[u8; HOLE_CELLS * HOLE_CELLS / 8] = mask[..HOLE_CELLS * HOLE_CELLS / 8]
+            .try_into()
+            .expect("a hole mask");
+        let run = (plate.start & !3)..plate.end;
+        let blocks = cells[run.clone()]
+            .chunks(4)
+            .zip(out[run.clone()].chunks_mut(4))
+            .zip(label[run].chunks(4));
+        for ((c, o), l) in blocks {
+            let c = c[0] as usize & (HOLE_CELLS * HOLE_CELLS - 1);
             if mask[c >> 3] >> (c & 7) & 1 != 0 {
-                let end = (u + 4).min(n);
-                for (o, &l) in out[u..end].iter_mut().zip(&label[u..end]) {
+                for (o, &l) in o.iter_mut().zip(l) {
                     if l == PLATE {
                         *o = 0;
                     }
                 }
             }
-            u += 4;
         }
     }
 }
