@@ -183,8 +183,10 @@ fn frames_rendered_only_where_the_localizer_reads_give_the_run_of_whole_frames()
     let (sa, sb) = (summary(&a), summary(&b));
     let total = sa["frames"]["total"].as_u64().unwrap();
     assert!(total > 150, "{total} frames");
-    assert_eq!(sa["frames"]["in_part"], 0);
-    assert_eq!(sb["frames"]["in_part"].as_u64(), Some(total - 1));
+    let log = |d: &Path| std::fs::read_to_string(d.join("log.txt")).unwrap();
+    let said = |n: u64| format!("frames: {total} taken, {n} of them asked for only the pixels");
+    assert!(log(&a).contains(&said(0)), "{}", log(&a));
+    assert!(log(&b).contains(&said(total - 1)), "{}", log(&b));
     let track = |d: &Path| std::fs::read_to_string(d.join("track.csv")).unwrap();
     assert!(
         track(&a) == track(&b),

@@ -1892,6 +1892,14 @@ pub fn run(
     let _ = r.rec.log(
         r.t,
         Level::Info,
+        &format!(
+            "frames: {} taken, {} of them asked for only the pixels the localizer reads",
+            r.frames, r.frames_in_part
+        ),
+    );
+    let _ = r.rec.log(
+        r.t,
+        Level::Info,
         &format!("end: {} ({})", stop.kind, stop.message),
     );
     // Best effort: after a record error the disk may take nothing more, and the journal's

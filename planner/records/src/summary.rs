@@ -131,10 +131,6 @@ pub struct SummaryFrames {
     /// Every frame taken (3).
     #[serde(default)]
     pub total: Option<usize>,
-    /// Of those, the frames asked for only the pixels the localizer reads (the simulator then
-    /// renders only those; 3).
-    #[serde(default)]
-    pub in_part: Option<usize>,
 }
 
 /// Errors against ground truth.

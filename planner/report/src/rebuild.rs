@@ -198,8 +198,6 @@ pub fn summary(
             localized,
             refused,
             total: Some(localized + refused),
-            // A rebuilt summary knows the frames from the track, not how they were made.
-            in_part: None,
         },
         run_time_s: (run_time_s * 10.0).round() / 10.0,
         wall_time_s: 0.0,

@@ -89,7 +89,6 @@ pub fn summary(plan: &Plan, run: &RunResult, e: &Evaluation, started_utc: &str) 
             localized: run.frames - run.refused_frames,
             refused: run.refused_frames,
             total: Some(run.frames),
-            in_part: Some(run.frames_in_part),
         },
         run_time_s: r1(run.run_time_s),
         wall_time_s: r3(run.wall_time_s),
