@@ -7,7 +7,8 @@ use planner_scene::{Renderer, paper_plate, placements, profile, reference_mount}
 use planner_sdk::{EdgeSide, Intrinsics, Regions, Window};
 use std::hint::black_box;
 
-fn render(c: &mut Criterion) {
+/// The paper's plate and eight placements on it.
+fn paper_shots() -> (planner_scene::Scene, Vec<planner_scene::Placement>) {
     let scene = paper_plate();
     let shots = placements(
         &scene,
@@ -17,6 +18,11 @@ fn render(c: &mut Criterion) {
         1,
         8,
     );
+    (scene, shots)
+}
+
+fn render(c: &mut Criterion) {
+    let (scene, shots) = paper_shots();
     for (name, threads) in [
         ("steel-240lux", 1),
         ("steel-240lux-per-pixel", 1),
@@ -74,15 +80,7 @@ fn localizer_regions(tracking: bool) -> Regions {
 }
 
 fn render_regions(c: &mut Criterion) {
-    let scene = paper_plate();
-    let shots = placements(
-        &scene,
-        &reference_mount(),
-        Intrinsics::D435_848X480,
-        EdgeSide::Right,
-        1,
-        8,
-    );
+    let (scene, shots) = paper_shots();
     let p = profile::by_name("steel-240lux").expect("known profile");
     for (what, tracking) in [("tracking", true), ("searching ahead", false)] {
         let regions = localizer_regions(tracking);
