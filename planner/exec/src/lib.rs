@@ -895,8 +895,8 @@ impl Runner<'_> {
             previous,
         };
         // Unless an observer wants the image, the source need make only what the localizer
-        // reads (the simulator then renders only that).
-        // Every observer is asked every frame (the recording counts them so).
+        // reads (the simulator then renders only that). Every observer is asked every frame:
+        // the recording counts them so.
         let whole = self.rec.wants_frame();
         let regions = match self.intrinsics {
             Some(k) if !whole => {
@@ -910,13 +910,15 @@ impl Runner<'_> {
         };
         let got = self.b.source.call("frame", within, move |s| {
             let k = s.intrinsics();
-            let frame = match &regions {
-                // Regions made for other intrinsics would not be the localizer's.
-                Some((made_for, r)) if *made_for == k => s.frame_in(t, r),
-                _ => s.frame(t),
+            // Regions made for other intrinsics would not be the localizer's.
+            let part = regions
+                .filter(|(made_for, _)| *made_for == k)
+                .map(|(_, r)| r);
+            let frame = match &part {
+                Some(r) => s.frame_in(t, r),
+                None => s.frame(t),
             };
-            let part = matches!(&regions, Some((made_for, _)) if *made_for == k);
-            frame.map(|f| (k, f.map(<[u16]>::to_vec), part))
+            frame.map(|f| (k, f.map(<[u16]>::to_vec), part.is_some()))
         });
         let (k, frame, part) =
             answered(got).map_err(|f| self.failed(Part::FrameSource, f, Some(leg)))?;

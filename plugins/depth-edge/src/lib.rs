@@ -728,18 +728,14 @@ impl Localizer for DepthEdge {
                 ));
             }
         };
+        if self.cfg.mode != Mode::Robust {
+            return Ok(self.localize_levelled(&lv, frame, ctx, None));
+        }
         // The robust mode reads only its regions, so that a source may make no more.
-        let regions = std::mem::take(&mut self.regions);
-        let answer = if self.cfg.mode == Mode::Robust {
-            let mut regions = regions;
-            reads::regions(&self.cfg, k, ctx, &mut regions);
-            let answer = self.localize_levelled(&lv, frame, ctx, Some(&regions));
-            self.regions = regions;
-            answer
-        } else {
-            self.regions = regions;
-            self.localize_levelled(&lv, frame, ctx, None)
-        };
+        let mut regions = std::mem::take(&mut self.regions);
+        reads::regions(&self.cfg, k, ctx, &mut regions);
+        let answer = self.localize_levelled(&lv, frame, ctx, Some(&regions));
+        self.regions = regions;
         Ok(answer)
     }
 
