@@ -9,7 +9,9 @@
 //! label byte and the field. The steps where the plate ends are then found by comparing whole
 //! rows, and only the few pixels about them are touched again (bleeding, occlusion, mixed
 //! pixels). Every buffer is reused: no allocation per frame once warm on one thread (the row
-//! pass on several, [`Renderer::with_threads`], starts their scoped threads each frame).
+//! pass on several, [`Renderer::with_threads`], starts their scoped threads each frame). A
+//! frame can be rendered in part, only where a localizer reads ([`Renderer::render_in`]), each
+//! pixel as the whole frame has it.
 
 use crate::field::{self, FIELD_ROWS, FIELD_UNIT, FIELD_WIDTH, HOLE_BITS, HOLE_CELL, HOLE_CELLS};
 use crate::profile::Profile;
@@ -32,8 +34,9 @@ const PLATE: u8 = 1;
 /// lets a part of a frame be rendered on its own exactly (see [`Renderer::render_in`]).
 const MAX_BAND: usize = 32;
 
-/// Salts of a step's hashed draws: mixed pixel at its near and far side (whether, and where
-/// between the two surfaces), and the occlusion band's dithered width.
+/// Salts of the hashed draws: a step's mixed pixels at its near and far side (whether, and
+/// where between the two surfaces), its occlusion band's dithered width, and a pixel's
+/// reflection (whether, and how far off).
 const SALT_FLYING: u64 = 0;
 const SALT_BAND: u64 = 4;
 const SALT_SPECULAR: u64 = 5;
