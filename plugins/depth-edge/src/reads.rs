@@ -13,7 +13,7 @@ use planner_sdk::{Intrinsics, LocalizationContext, Regions, Window};
 
 /// Nearest start of a shortened raster ahead of the crawler origin, m: the D435 on the reference
 /// mount sees the plate from about 0.23 m.
-pub const NEAREST_RASTER: f64 = 0.23;
+const NEAREST_RASTER: f64 = 0.23;
 /// Fewest edge points on a raster shortened by the edge ahead.
 const MIN_SHORT_RASTER_POINTS: usize = 12;
 
@@ -56,7 +56,7 @@ pub fn raster(cfg: &Config, ctx: &LocalizationContext<'_>) -> Raster {
 }
 
 /// The followed edge predicted from the previous estimate, as y = a + b·x in the crawler frame.
-pub fn predicted_edge(ctx: &LocalizationContext<'_>) -> Option<(f64, f64)> {
+fn predicted_edge(ctx: &LocalizationContext<'_>) -> Option<(f64, f64)> {
     let side = ctx.edge_side.sign();
     ctx.previous
         .filter(|p| p.edge_side == ctx.edge_side)
