@@ -274,8 +274,6 @@ pub struct RunResult {
     pub frames: usize,
     /// Of which refused.
     pub refused_frames: usize,
-    /// Of which asked for only the pixels the localizer reads.
-    pub frames_in_part: usize,
     /// Gauges taken.
     pub gauges: Vec<GaugeTaken>,
     /// Indications seen.
@@ -1936,7 +1934,6 @@ pub fn run(
         waited_s: r.started,
         frames: r.frames,
         refused_frames: r.refused_frames,
-        frames_in_part: r.frames_in_part,
         gauges: r.result_gauges,
         indications: r.indications,
         path: r.path,

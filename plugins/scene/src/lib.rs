@@ -184,13 +184,18 @@ mod tests {
         assert_eq!(t.side, EdgeSide::Right);
     }
 
-    #[test]
-    fn a_frame_does_not_depend_on_the_threads_rendering_it() {
-        let scene = Scene {
+    /// A 12 mm plate with rounded edges, bowed 5 mm.
+    fn shaped_plate() -> Scene {
+        Scene {
             edge_radius: 0.003,
             bow: 0.005,
             ..Scene::flat(2.0, 1.0, 0.012)
-        };
+        }
+    }
+
+    #[test]
+    fn a_frame_does_not_depend_on_the_threads_rendering_it() {
+        let scene = shaped_plate();
         for name in ["steel-240lux", "aluminium-218lux", "steel-2lux-per-pixel"] {
             let p = profile::by_name(name).unwrap();
             let (mut one, mut three) = (Vec::new(), Vec::new());
@@ -275,11 +280,7 @@ mod tests {
 
     #[test]
     fn a_part_of_a_frame_rendered_on_its_own_is_that_part_of_the_whole_frame() {
-        let scene = Scene {
-            edge_radius: 0.003,
-            bow: 0.005,
-            ..Scene::flat(2.0, 1.0, 0.012)
-        };
+        let scene = shaped_plate();
         let steel = profile::by_name("steel-240lux").unwrap();
         // Every effect at once, strong: wide fattening with jitter, flying pixels, reflections,
         // holes and the occlusion band.
