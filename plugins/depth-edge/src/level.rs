@@ -302,14 +302,13 @@ pub fn level(
     let k = *frame.intrinsics;
     let w = k.width as usize;
     let c = mount.position;
-    let max_range = cfg.max_range_mm / 1000.0;
     let mut lv = Levelled::nominal(&k, mount, thickness, cfg);
     // A sparse grid over the lower part of the image, where the plate near the crawler is.
     buffers.clear();
     let g = grid(&k);
     // Where the plate stands out of the noise, near the crawler.
     let near = 1.2_f64
-        .min(max_range)
+        .min(lv.max_range)
         .min(planner_sdk::camera::plate_visible_to(thickness, k.fx));
     for v in g.rows.clone().step_by(g.row_step as usize) {
         let v = v as usize;
