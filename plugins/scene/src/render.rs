@@ -150,6 +150,12 @@ struct Hit {
     y: f32,
 }
 
+/// `x` rounded down, or up with the chance of its fraction: `u` uniform in [0, 1).
+fn dithered(x: f64, u: f64) -> usize {
+    let f = x.floor();
+    f as usize + usize::from(u < x - f)
+}
+
 /// The lesser of two values, without `f32::min`'s NaN handling (one instruction); a NaN
 /// `a` yields `b`.
 #[inline(always)]
@@ -505,15 +511,9 @@ impl Renderer {
         }
     }
 
-    /// True with probability `p`.
-    fn chance(&mut self, p: f64) -> bool {
-        self.rng.uniform() < p
-    }
-
-    /// An integer whose mean is `x` (the fraction dithered).
+    /// An integer whose mean is `x` (the fraction dithered), drawn in turn.
     fn dither(&mut self, x: f64) -> usize {
-        let f = x.floor();
-        f as usize + usize::from(self.chance(x - f))
+        dithered(x, self.rng.uniform())
     }
 
     /// `n` bleeding reaches, one a row (or column): the mean fattening plus its jitter, an
@@ -835,9 +835,7 @@ impl Renderer {
                     // Left of a nearer surface the right imager sees the nearer one: no match
                     // over the disparity difference, f·B·(1/Z_near − 1/Z_far) pixels.
                     let band = (fb * (1.0 / hn.plate - 1.0 / hf.floor)).max(0.0) as f64;
-                    let whole = band.floor();
-                    let band = (whole as usize + usize::from(draw(SALT_BAND) < band - whole))
-                        .min(MAX_BAND);
+                    let band = dithered(band, draw(SALT_BAND)).min(MAX_BAND);
                     for m in 0..band as isize {
                         let i = far - m;
                         if i < s0 as isize || self.label[row + i as usize] != FLOOR {
