@@ -132,19 +132,17 @@ impl Yard {
 
     /// Waits for `what` of the status, failing with the office's view after `limit`.
     fn wait(&self, limit: Duration, what: &str, f: impl Fn(&Value) -> bool) -> Value {
-        let t0 = Instant::now();
-        loop {
+        poll(limit, Duration::from_millis(500), || {
             let s = self.status();
             if f(&s) {
-                return s;
+                Ok(s)
+            } else {
+                Err(format!(
+                    "{what}; the yard: {}",
+                    serde_json::to_string_pretty(&s).unwrap()
+                ))
             }
-            assert!(
-                t0.elapsed() < limit,
-                "waited {limit:?} for {what}; the yard: {}",
-                serde_json::to_string_pretty(&s).unwrap()
-            );
-            std::thread::sleep(Duration::from_millis(500));
-        }
+        })
     }
 
     fn kill_office(&mut self) {
@@ -303,22 +301,14 @@ fn a_delivery_of_six_plates_is_inspected_once_each_through_a_lost_crawler_and_an
     assert_ne!(lost_done["crawler"], "charlie", "{lost_done}");
     // Charlie comes back on its cache: the run it was killed in is uploaded as a stopped run.
     let mut charlie = y.join("charlie", KEY);
-    let t = Instant::now();
-    let cut = loop {
+    let cut = poll(Duration::from_secs(60), Duration::from_millis(500), || {
         let o = y.command(&["history", "--plate", &lost, "--json"]);
         let runs: Vec<Value> = serde_json::from_slice(&o.stdout).unwrap();
-        if let Some(r) = runs
-            .iter()
+        runs.iter()
             .find(|r| r["crawler"] == "charlie" && r["completed"] == false)
-        {
-            break r.clone();
-        }
-        assert!(
-            t.elapsed() < Duration::from_secs(60),
-            "charlie's cut-off run of {lost} is not recorded: {runs:?}"
-        );
-        std::thread::sleep(Duration::from_millis(500));
-    };
+            .cloned()
+            .ok_or_else(|| format!("charlie's cut-off run of {lost} is not recorded: {runs:?}"))
+    });
     // Its `planner run` made its own safe stop when charlie died: the summary says how it ended.
     assert_ne!(cut["stop_kind"], "no-summary", "{cut}");
     let docs: Vec<&str> = cut["documents"]
@@ -376,15 +366,13 @@ fn a_delivery_of_six_plates_is_inspected_once_each_through_a_lost_crawler_and_an
         .expect("alpha uploaded a run");
     let again = alpha_dir.join("outbox").join(first.file_name().unwrap());
     std::fs::rename(&first, &again).unwrap();
-    let t = Instant::now();
-    while again.exists() {
-        assert!(
-            t.elapsed() < Duration::from_secs(30),
-            "alpha never re-sent {}",
-            again.display()
-        );
-        std::thread::sleep(Duration::from_millis(300));
-    }
+    poll(Duration::from_secs(30), Duration::from_millis(300), || {
+        if again.exists() {
+            Err(format!("alpha never re-sent {}", again.display()))
+        } else {
+            Ok(())
+        }
+    });
     let log = std::fs::read_to_string(y.dir.join("alpha.log")).unwrap();
     assert!(log.contains("(the office had it already)"), "{log}");
     let s = y.status();
@@ -440,6 +428,19 @@ fn reset_postgres(url: &str) {
         .output()
         .expect("psql runs");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// Tries `attempt` every `every` until it gives a value, failing with its last reason once
+/// `limit` has passed.
+fn poll<T>(limit: Duration, every: Duration, mut attempt: impl FnMut() -> Result<T, String>) -> T {
+    let t0 = Instant::now();
+    loop {
+        match attempt() {
+            Ok(v) => return v,
+            Err(why) => assert!(t0.elapsed() < limit, "waited {limit:?}: {why}"),
+        }
+        std::thread::sleep(every);
+    }
 }
 
 /// A CA and the office's certificate for `localhost` and 127.0.0.1, as PEM files in `dir`:
@@ -541,20 +542,17 @@ fn over_tls_with_passwords_the_office_answers_only_who_trusts_it_and_has_the_pas
     );
     let tls = format!("tls/localhost:{port}");
     // The office up: a command over TLS that trusts its CA and has the password is answered.
-    let t0 = Instant::now();
-    let answered = loop {
+    let answered = poll(Duration::from_secs(60), Duration::from_millis(500), || {
         let o = y.command_via(&["status", "--json"], &tls, Some(&right));
         if o.status.success() {
-            break o;
+            return Ok(o);
         }
-        assert!(
-            t0.elapsed() < Duration::from_secs(60),
+        Err(format!(
             "never answered over TLS: {}\noffice: {}",
             String::from_utf8_lossy(&o.stderr),
             std::fs::read_to_string(y.dir.join("office.log")).unwrap_or_default()
-        );
-        std::thread::sleep(Duration::from_millis(500));
-    };
+        ))
+    });
     let s: Value = serde_json::from_slice(&answered.stdout).unwrap();
     assert!(s["plates"].is_array(), "{s}");
     // The wrong password, a client that does not trust the office's CA, and plain TCP to the
