@@ -1,8 +1,9 @@
 //! The built-in back ends, chosen by name from the mission: the simulator's camera, drive and
 //! probe (sharing one world) and the depth-edge localizer, or the libraries the mission names;
-//! each created on the thread it runs on.
+//! each created on the thread it runs on: its own for libraries and hardware, the loop's for
+//! the built-in back ends that are computation only (see [`super::isolate`]).
 
-use super::isolate::{Isolated, SpawnError};
+use super::isolate::{Backend, Inline, Isolated, SpawnError};
 use crate::registry;
 use planner_depth_edge::DepthEdge;
 use planner_mission::file::DefectKindFile;
@@ -59,17 +60,17 @@ pub enum BackendError {
     },
 }
 
-/// The plugins a run talks to, each on a thread of its own (see [`super::isolate`]), and the
-/// simulator's ground truth for the report.
+/// The plugins a run talks to (see [`super::isolate`]), and the simulator's ground truth for
+/// the report.
 pub struct Backends {
     /// Depth frames.
-    pub source: Isolated<Box<dyn FrameSource>>,
+    pub source: Backend<Box<dyn FrameSource>>,
     /// Localizer.
-    pub localizer: Isolated<Box<dyn Localizer>>,
+    pub localizer: Backend<Box<dyn Localizer>>,
     /// Drive.
-    pub drive: Isolated<Box<dyn Drive>>,
+    pub drive: Backend<Box<dyn Drive>>,
     /// Probe.
-    pub probe: Isolated<Box<dyn Probe>>,
+    pub probe: Backend<Box<dyn Probe>>,
     /// Ground truth, in simulation only: the run hands it to its truth sink, its one reader.
     pub truth: Option<TruthProbe>,
     /// A back end is real hardware (a CAN drive, a live camera): the run keeps the wall
@@ -82,7 +83,7 @@ pub fn on_thread<T: ?Sized + 'static>(
     thread: &'static str,
     make: impl FnOnce() -> Box<T> + Send + 'static,
     name: fn(&T) -> &str,
-) -> Isolated<Box<T>> {
+) -> Backend<Box<T>> {
     spawn(thread, move || Ok(make()), name)
         .unwrap_or_else(|e| panic!("cannot start the {thread} thread: {e}"))
 }
@@ -253,14 +254,31 @@ fn spawn<T: ?Sized + 'static>(
     slot: &'static str,
     make: impl FnOnce() -> Result<Box<T>, BackendError> + Send + 'static,
     name: fn(&T) -> &str,
-) -> Result<Isolated<Box<T>>, BackendError> {
-    Isolated::spawn(slot, make, move |b| name(b).to_string()).map_err(|e| match e {
+) -> Result<Backend<Box<T>>, BackendError> {
+    Isolated::spawn(slot, make, move |b| name(b).to_string())
+        .map(Backend::Isolated)
+        .map_err(|e| made(slot, e))
+}
+
+/// Creates one back end that is computation only on the loop's thread.
+fn inline<T: ?Sized + 'static>(
+    slot: &'static str,
+    make: impl FnOnce() -> Result<Box<T>, BackendError>,
+    name: fn(&T) -> &str,
+) -> Result<Backend<Box<T>>, BackendError> {
+    Inline::make(make, move |b| name(b).to_string())
+        .map(Backend::Inline)
+        .map_err(|e| made(slot, e))
+}
+
+fn made(slot: &'static str, e: SpawnError<BackendError>) -> BackendError {
+    match e {
         SpawnError::Failed(e) => e,
         other => BackendError::Spawn {
             slot,
             reason: other.to_string(),
         },
-    })
+    }
 }
 
 /// The mission's probe; an instrument's simulator counts time from `wall` when given (a check
@@ -324,91 +342,134 @@ pub fn build(m: &Mission) -> Result<Backends, BackendError> {
 pub fn build_trusting(m: &Mission, trust: Trust) -> Result<Backends, BackendError> {
     let shared = planner_sim::shared(world(m));
     let mission = std::sync::Arc::new(m.clone());
-    let mm = mission.clone();
-    let localizer = spawn(
-        "localization",
-        move || -> Result<Box<dyn Localizer>, BackendError> {
-            let loc = &mm.localization.plugin;
-            Ok(match loc.plugin.as_str() {
-                planner_depth_edge::NAME => {
-                    let text = if loc.config.is_null() {
-                        String::new()
-                    } else {
-                        loc.config.to_string()
-                    };
-                    Box::new(DepthEdge::from_config_json(&text).map_err(|e| {
-                        BackendError::Config {
+    let loc = &m.localization.plugin;
+    let localizer = match loc.plugin.as_str() {
+        planner_depth_edge::NAME => {
+            let text = if loc.config.is_null() {
+                String::new()
+            } else {
+                loc.config.to_string()
+            };
+            inline(
+                "localization",
+                || -> Result<Box<dyn Localizer>, BackendError> {
+                    Ok(Box::new(DepthEdge::from_config_json(&text).map_err(
+                        |e| BackendError::Config {
                             slot: "localization",
                             name: loc.plugin.clone(),
                             message: e.to_string(),
-                        }
-                    })?)
-                }
-                other => Box::new(library(
-                    &mm,
-                    trust,
-                    "localization",
-                    other,
-                    &registry::names(PluginKind::Localizer),
-                    &loc.config,
-                    LibLocalizer::new,
-                )?),
-            })
-        },
-        |b| b.name(),
-    )?;
+                        },
+                    )?))
+                },
+                |b| b.name(),
+            )?
+        }
+        other => {
+            let (mm, other) = (mission.clone(), other.to_string());
+            spawn(
+                "localization",
+                move || -> Result<Box<dyn Localizer>, BackendError> {
+                    Ok(Box::new(library(
+                        &mm,
+                        trust,
+                        "localization",
+                        &other,
+                        &registry::names(PluginKind::Localizer),
+                        &mm.localization.plugin.config,
+                        LibLocalizer::new,
+                    )?))
+                },
+                |b| b.name(),
+            )?
+        }
+    };
+    let world = shared.clone();
+    let source = match m.localization.source.clone() {
+        SourceSpec::Sim => inline(
+            "localization.source",
+            || -> Result<Box<dyn FrameSource>, BackendError> {
+                Ok(Box::new(SimCamera::new(world)))
+            },
+            |b| b.name(),
+        )?,
+        SourceSpec::Realsense(cfg) => {
+            let mm = mission.clone();
+            spawn(
+                "localization.source",
+                move || -> Result<Box<dyn FrameSource>, BackendError> {
+                    planner_realsense::open(mm.in_folder(&cfg))
+                        .map_err(|e| opened("localization.source", planner_realsense::NAME, e))
+                },
+                |b| b.name(),
+            )?
+        }
+        SourceSpec::Library { name, config } => {
+            let mm = mission.clone();
+            spawn(
+                "localization.source",
+                move || -> Result<Box<dyn FrameSource>, BackendError> {
+                    Ok(Box::new(library(
+                        &mm,
+                        trust,
+                        "localization.source",
+                        &name,
+                        &registry::names(PluginKind::FrameSource),
+                        &config,
+                        LibFrameSource::new,
+                    )?))
+                },
+                |b| b.name(),
+            )?
+        }
+    };
     let (mm, world) = (mission.clone(), shared.clone());
-    let source = spawn(
-        "localization.source",
-        move || -> Result<Box<dyn FrameSource>, BackendError> {
-            Ok(match &mm.localization.source {
-                SourceSpec::Sim => Box::new(SimCamera::new(world)),
-                SourceSpec::Realsense(cfg) => planner_realsense::open(mm.in_folder(cfg))
-                    .map_err(|e| opened("localization.source", planner_realsense::NAME, e))?,
-                SourceSpec::Library { name, config } => Box::new(library(
-                    &mm,
-                    trust,
-                    "localization.source",
-                    name,
-                    &registry::names(PluginKind::FrameSource),
-                    config,
-                    LibFrameSource::new,
-                )?),
-            })
-        },
-        |b| b.name(),
-    )?;
+    let drive = if m.drive.plugin == registry::SIM_DRIVE {
+        inline(
+            "drive",
+            || -> Result<Box<dyn Drive>, BackendError> { Ok(Box::new(SimDrive::new(world))) },
+            |b| b.name(),
+        )?
+    } else {
+        spawn(
+            "drive",
+            move || -> Result<Box<dyn Drive>, BackendError> {
+                Ok(match mm.drive.plugin.as_str() {
+                    planner_scorpion2_can::NAME => planner_scorpion2_can::open(
+                        &mm.drive.config.to_string(),
+                        crawler(&mm),
+                        Some(Box::new(WorldPlant(world))),
+                    )
+                    .map_err(|e| opened("drive", planner_scorpion2_can::NAME, e))?,
+                    other => Box::new(library(
+                        &mm,
+                        trust,
+                        "drive",
+                        other,
+                        &registry::names(PluginKind::Drive),
+                        &mm.drive.config,
+                        LibDrive::new,
+                    )?),
+                })
+            },
+            |b| b.name(),
+        )?
+    };
     let (mm, world) = (mission.clone(), shared.clone());
-    let drive = spawn(
-        "drive",
-        move || -> Result<Box<dyn Drive>, BackendError> {
-            Ok(match mm.drive.plugin.as_str() {
-                registry::SIM_DRIVE => Box::new(SimDrive::new(world)),
-                planner_scorpion2_can::NAME => planner_scorpion2_can::open(
-                    &mm.drive.config.to_string(),
-                    crawler(&mm),
-                    Some(Box::new(WorldPlant(world))),
-                )
-                .map_err(|e| opened("drive", planner_scorpion2_can::NAME, e))?,
-                other => Box::new(library(
-                    &mm,
-                    trust,
-                    "drive",
-                    other,
-                    &registry::names(PluginKind::Drive),
-                    &mm.drive.config,
-                    LibDrive::new,
-                )?),
-            })
-        },
-        |b| b.name(),
-    )?;
-    let (mm, world) = (mission.clone(), shared.clone());
-    let probe = spawn(
-        "probe",
-        move || make_probe(&mm, world, trust, None),
-        |b| b.name(),
-    )?;
+    // The instruments' simulators speak their wire protocols over a port: only the plain
+    // simulated probe is computation only.
+    let probe = if m.probe.plugin.plugin == registry::SIM_PROBE {
+        inline(
+            "probe",
+            || make_probe(&mm, world, trust, None),
+            |b| b.name(),
+        )?
+    } else {
+        spawn(
+            "probe",
+            move || make_probe(&mm, world, trust, None),
+            |b| b.name(),
+        )?
+    };
     Ok(Backends {
         source,
         localizer,

@@ -6,9 +6,17 @@
 //! (a RealSense pipeline, a library's instance). A stuck thread is abandoned: it keeps its back
 //! end (and the library it came from) until the process exits, and every later call on it fails
 //! at once. A panic in a call is caught here and reported as the call's failure.
+//!
+//! A back end that is computation only (the simulator's camera, drive and probe, the built-in
+//! localizer: no I/O, no wait, no code from a library) gains nothing from a thread and pays two
+//! thread wake-ups a call, eight calls a tick. It runs [`Backend::Inline`], on the loop's own
+//! thread, with its panics still caught. The loop's heartbeat is still watched: a call that
+//! never returned would silence it, and a simulated world does not move while its loop is held.
 
 use planner_sdk::abi::panic_message;
+use std::cell::RefCell;
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::rc::Rc;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, RecvTimeoutError, SyncSender};
@@ -198,6 +206,121 @@ impl<T: 'static> Isolated<T> {
     }
 }
 
+/// A back end as the loop calls it: on a thread of its own or on the loop's.
+pub enum Backend<T> {
+    /// On a thread of its own, each call with a deadline.
+    Isolated(Isolated<T>),
+    /// On the caller's thread: for back ends that are computation only (see the module's doc).
+    Inline(Inline<T>),
+}
+
+impl<T> Clone for Backend<T> {
+    fn clone(&self) -> Self {
+        match self {
+            Backend::Isolated(b) => Backend::Isolated(b.clone()),
+            Backend::Inline(b) => Backend::Inline(b.clone()),
+        }
+    }
+}
+
+impl<T: 'static> Backend<T> {
+    /// Runs `f` on the back end; an isolated one is waited for at most `within`.
+    pub fn call<R: Send + 'static>(
+        &self,
+        call: &'static str,
+        within: Duration,
+        f: impl FnOnce(&mut T) -> R + Send + 'static,
+    ) -> Result<R, CallError> {
+        match self {
+            Backend::Isolated(b) => b.call(call, within, f),
+            Backend::Inline(b) => b.call(call, f),
+        }
+    }
+
+    /// The back end's own name.
+    pub fn name(&self) -> &str {
+        match self {
+            Backend::Isolated(b) => b.name(),
+            Backend::Inline(b) => &b.name,
+        }
+    }
+
+    /// Whether a call got stuck on this back end (an inline one never does: it returns).
+    pub fn stuck(&self) -> Option<&'static str> {
+        match self {
+            Backend::Isolated(b) => b.stuck(),
+            Backend::Inline(_) => None,
+        }
+    }
+
+    /// Waits on this handle end as soon as `flag` is set; an inline back end has no wait.
+    pub fn interrupt_on(&mut self, flag: Arc<AtomicBool>) {
+        if let Backend::Isolated(b) = self {
+            b.interrupt_on(flag);
+        }
+    }
+
+    /// The handle of a back end on a thread of its own, which another thread can call.
+    pub fn isolated(&self) -> Option<&Isolated<T>> {
+        match self {
+            Backend::Isolated(b) => Some(b),
+            Backend::Inline(_) => None,
+        }
+    }
+}
+
+impl<T> From<Isolated<T>> for Backend<T> {
+    fn from(b: Isolated<T>) -> Self {
+        Backend::Isolated(b)
+    }
+}
+
+/// A back end on the loop's own thread.
+pub struct Inline<T> {
+    value: Rc<RefCell<T>>,
+    name: String,
+}
+
+impl<T> Clone for Inline<T> {
+    fn clone(&self) -> Self {
+        Inline {
+            value: self.value.clone(),
+            name: self.name.clone(),
+        }
+    }
+}
+
+impl<T> Inline<T> {
+    /// Creates a back end with `make` here; its error (or panic) comes back as this call's.
+    pub fn make<E>(
+        make: impl FnOnce() -> Result<T, E>,
+        name: impl FnOnce(&T) -> String,
+    ) -> Result<Inline<T>, SpawnError<E>> {
+        match catch_unwind(AssertUnwindSafe(make)) {
+            Ok(Ok(b)) => Ok(Inline {
+                name: name(&b),
+                value: Rc::new(RefCell::new(b)),
+            }),
+            Ok(Err(e)) => Err(SpawnError::Failed(e)),
+            Err(p) => Err(SpawnError::Panicked(panic_message(p))),
+        }
+    }
+
+    fn call<R>(&self, call: &'static str, f: impl FnOnce(&mut T) -> R) -> Result<R, CallError> {
+        // A call made from within a call on the same back end is refused, not a second borrow.
+        let Ok(mut b) = self.value.try_borrow_mut() else {
+            return Err(CallError::Panicked {
+                call,
+                message: "called from within one of its own calls".into(),
+            });
+        };
+        catch_unwind(AssertUnwindSafe(|| f(&mut b))).map_err(|p| CallError::Panicked {
+            call,
+            message: panic_message(p),
+        })
+    }
+}
+
 /// Why a back end could not be created on its thread.
 #[derive(Debug, Error)]
 pub enum SpawnError<E> {
@@ -282,6 +405,46 @@ mod tests {
             .unwrap_err();
         assert_eq!(e, CallError::Interrupted { call: "block" });
         assert!(t.elapsed() < Duration::from_secs(60));
+    }
+
+    #[test]
+    fn an_inline_back_end_runs_on_the_callers_thread_and_survives_a_panicking_call() {
+        let b = Backend::Inline(Inline::make(|| Ok::<_, ()>(0u32), |_| "counter".into()).unwrap());
+        let here = std::thread::current().id();
+        let (n, there) = b
+            .call("add", Duration::from_secs(5), |n| {
+                *n += 1;
+                (*n, std::thread::current().id())
+            })
+            .unwrap();
+        assert_eq!((n, there), (1, here));
+        let e = b
+            .call("boom", Duration::from_secs(5), |_| -> u32 {
+                panic!("bad frame")
+            })
+            .unwrap_err();
+        assert!(matches!(e, CallError::Panicked { message, .. } if message == "bad frame"));
+        assert_eq!(b.call("read", Duration::from_secs(5), |n| *n).unwrap(), 1);
+        assert_eq!(
+            (b.name(), b.stuck(), b.isolated().is_none()),
+            ("counter", None, true)
+        );
+        // A call from within a call is an error, not a double borrow.
+        let Backend::Inline(b) = b else {
+            unreachable!()
+        };
+        let inner = b
+            .call("outer", |_| b.call("inner", |n| *n).unwrap_err())
+            .unwrap();
+        assert!(
+            matches!(inner, CallError::Panicked { call: "inner", .. }),
+            "{inner:?}"
+        );
+        let made = Inline::<u32>::make(
+            || -> Result<u32, ()> { panic!("no bus") },
+            |_| String::new(),
+        );
+        assert!(matches!(made, Err(SpawnError::Panicked(m)) if m == "no bus"));
     }
 
     #[test]

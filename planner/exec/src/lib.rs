@@ -5,9 +5,10 @@
 //!
 //! Any stop (clearance, lost localization, a drive or plugin fault, the watchdog, an e-stop)
 //! halts the crawler, ends the mission with its reason, and keeps everything recorded so far.
-//! Every back end runs on a thread of its own and is called with a deadline, and a supervisor
-//! thread beside the loop stops the drive if the loop itself falls silent, so no single call
-//! can keep the crawler driving.
+//! Every back end that talks to hardware or comes from a library runs on a thread of its own
+//! and is called with a deadline (the built-in ones that are computation only run on the
+//! loop's thread), and a supervisor thread beside the loop stops the drive if the loop itself
+//! falls silent, so no single call can keep the crawler driving.
 
 pub mod backends;
 pub mod clock;
@@ -1665,7 +1666,7 @@ pub fn run(
     let dt = 1.0 / m.control.rate_hz;
     let silence = call_deadline(clock.is_wall(), m.safety.watchdog) + Duration::from_secs_f64(dt);
     let sup = Supervisor::start(
-        b.drive.clone(),
+        b.drive.isolated().cloned(),
         opts.estop.clone(),
         silence,
         opts.on_stall.clone(),

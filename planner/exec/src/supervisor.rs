@@ -1,7 +1,9 @@
 //! The safety supervisor: a thread of its own beside the control loop. It hears the loop's
 //! heartbeat every tick and stops the drive (a quick stop, on the drive's own thread) the
 //! moment the loop falls silent past its limit or an e-stop is asked for (Ctrl-C, SIGTERM,
-//! SIGHUP, a ROS 2 `estop`), without waiting for the loop's next tick. A loop that stays silent
+//! SIGHUP, a ROS 2 `estop`), without waiting for the loop's next tick. A simulated drive on the
+//! loop's thread is not stopped from here: its world moves only when the loop commands it, and
+//! the loop takes the e-stop at its next tick. A loop that stays silent
 //! after that is given up on: `on_stall` is called (the command line ends the process there,
 //! its records flushed row by row).
 //!
@@ -40,11 +42,11 @@ fn quick_stop(drive: &Isolated<Box<dyn Drive>>) {
 }
 
 impl Supervisor {
-    /// Watches a loop that must beat at least every `limit`, stopping `drive` when it does
-    /// not or when `estop` is set; `on_stall` is called once if the loop is still silent
+    /// Watches a loop that must beat at least every `limit`, stopping `drive` (when on a
+    /// thread of its own) when it does not or when `estop` is set; `on_stall` is called once if the loop is still silent
     /// `limit` after its drive was stopped.
     pub fn start(
-        drive: Isolated<Box<dyn Drive>>,
+        drive: Option<Isolated<Box<dyn Drive>>>,
         estop: Arc<AtomicBool>,
         limit: Duration,
         on_stall: Option<OnStall>,
@@ -66,7 +68,7 @@ impl Supervisor {
                     std::thread::sleep(PERIOD);
                     if estop.load(Ordering::Relaxed) && !estop_sent {
                         estop_sent = true;
-                        quick_stop(&drive);
+                        drive.iter().for_each(quick_stop);
                     }
                     if !s.armed.load(Ordering::Relaxed) {
                         continue;
@@ -88,7 +90,7 @@ impl Supervisor {
                         first
                     };
                     if first {
-                        quick_stop(&drive);
+                        drive.iter().for_each(quick_stop);
                     } else if silent > 2 * s.limit && !gave_up {
                         gave_up = true;
                         if let Some(f) = &on_stall {
@@ -163,7 +165,7 @@ mod tests {
         }
     }
 
-    fn drive() -> (Isolated<Box<dyn Drive>>, Arc<Mutex<u32>>) {
+    fn drive() -> (Option<Isolated<Box<dyn Drive>>>, Arc<Mutex<u32>>) {
         let n = Arc::new(Mutex::new(0));
         let m = n.clone();
         let d = Isolated::spawn(
@@ -172,7 +174,7 @@ mod tests {
             |d| d.name().to_string(),
         )
         .unwrap();
-        (d, n)
+        (Some(d), n)
     }
 
     #[test]
