@@ -536,6 +536,9 @@ struct Runner<'a> {
     driven: Real,
     frames: usize,
     frames_in_part: usize,
+    /// The last frame's pixels, handed to the source to fill and to the localizer to read, and
+    /// back: a run allocates its frame once.
+    frame: Vec<u16>,
     /// The last frame's intrinsics: what the localizer's regions for the next are made for.
     intrinsics: Option<Intrinsics>,
     refused_frames: usize,
@@ -907,6 +910,7 @@ impl Runner<'_> {
             }
             _ => None,
         };
+        let mut buffer = std::mem::take(&mut self.frame);
         let got = self.b.source.call("frame", within, move |s| {
             let k = s.intrinsics();
             // Regions made for other intrinsics would not be the localizer's.
@@ -917,13 +921,20 @@ impl Runner<'_> {
                 Some(r) => s.frame_in(t, r),
                 None => s.frame(t),
             };
-            frame.map(|f| (k, f.map(<[u16]>::to_vec), part.is_some()))
+            frame.map(|f| {
+                let got = f.map(|f| {
+                    buffer.clear();
+                    buffer.extend_from_slice(f);
+                });
+                (k, got.is_some(), part.is_some(), buffer)
+            })
         });
-        let (k, frame, part) =
+        let (k, got, part, frame) =
             answered(got).map_err(|f| self.failed(Part::FrameSource, f, Some(leg)))?;
-        let Some(frame) = frame else {
+        if !got {
+            self.frame = frame;
             return Ok((None, Some("no frame".into())));
-        };
+        }
         if part {
             self.frames_in_part += 1;
         } else {
@@ -932,16 +943,18 @@ impl Runner<'_> {
         self.intrinsics = Some(k);
         self.frames += 1;
         let got = self.b.localizer.call("localize", within, move |l| {
+            let pixels = frame;
             let frame = DepthFrame {
-                data: &frame,
+                data: &pixels,
                 intrinsics: &k,
                 time_s: t,
             };
             let result = l.localize(&frame, &context.get());
-            (result, l.edge_points().to_vec())
+            (result, l.edge_points().to_vec(), pixels)
         });
-        let (result, points) =
+        let (result, points, pixels) =
             got.map_err(|e| self.failed(Part::Localizer, Failed::Call(e), Some(leg)))?;
+        self.frame = pixels;
         self.rec.notify(|o| o.edge_points(t, &points));
         match result {
             Ok(Localization::Estimate(e)) => {
@@ -1691,6 +1704,7 @@ pub fn run(
         driven: 0.0,
         frames: 0,
         frames_in_part: 0,
+        frame: Vec::new(),
         intrinsics: None,
         refused_frames: 0,
         sighted: (0, 0),

@@ -165,7 +165,9 @@ mod tests {
         }
     }
 
-    fn drive() -> (Option<Isolated<Box<dyn Drive>>>, Arc<Mutex<u32>>) {
+    type Stoppable = Option<Isolated<Box<dyn Drive>>>;
+
+    fn drive() -> (Stoppable, Arc<Mutex<u32>>) {
         let n = Arc::new(Mutex::new(0));
         let m = n.clone();
         let d = Isolated::spawn(

@@ -68,6 +68,8 @@ pub struct Renderer {
     /// row's columns asked for widened along the row.
     spans: Vec<(u32, u32)>,
     wide: Vec<(usize, usize)>,
+    /// Per frame: where each thread's band of rows ends.
+    ends: Vec<usize>,
     /// Per frame: the seed of the draws made per pixel or per step ([`hashed`]).
     seed: u64,
     /// Per-pixel tables, 16 bits a value so that both stay in the second-level cache: unit
@@ -97,6 +99,24 @@ struct Tables<'a> {
     field: Option<&'a [i16]>,
     no_field: &'a [i16],
     holes: Option<&'a [u8]>,
+    /// The seed of the frame's hashed draws and each row's reach of the bleed.
+    seed: u64,
+    reach_rows: &'a [usize],
+}
+
+impl Tables<'_> {
+    /// Pixel (u, v) rendered at exact depth `z`, with the same error the row pass gave it.
+    fn repaint(&self, f: &Frame, u: usize, v: usize, z: f32) -> u16 {
+        let n = self.normals[self.offsets[v].0 as usize + u] as f32 * FIELD_UNIT;
+        let c = match self.field {
+            Some(g) => {
+                g[((f.field_y + v) & (FIELD_ROWS - 1)) * FIELD_WIDTH + f.field_x + u] as f32
+                    * FIELD_UNIT
+            }
+            None => 0.0,
+        };
+        f.quantise(z, c, n, u as f32)
+    }
 }
 
 /// Everything a frame's pixels share, in the f32 the row loop uses.
@@ -455,6 +475,184 @@ fn row(
     }
 }
 
+/// A reflection of something elsewhere: a confident, wrong depth, on pixels of row `v` (its
+/// `out`) with one at grazing incidence.
+fn specular_row(
+    t: &Tables<'_>,
+    f: &Frame,
+    p: &Profile,
+    v: usize,
+    span: Range<usize>,
+    out: &mut [u16],
+) {
+    let (w, vf) = (t.cols.len(), v as f32);
+    for u in span {
+        let o = &mut out[u];
+        let cos = f.cos_incidence(f.ray(u as f32, vf));
+        let i = (v * w + u) as u64;
+        if *o > 0 && hashed(t.seed, i, SALT_SPECULAR) < p.specular_at(cos) {
+            let scale = 0.6 + 1.9 * hashed(t.seed, i, SALT_SPECULAR + 1);
+            *o = (*o as f64 * scale).min(u16::MAX as f64) as u16;
+        }
+    }
+}
+
+/// Along row `v` (its `out` and `label`, rendered over `span`): where the plate ends, bleed it
+/// outward by the fattening (or, on the side the right imager cannot see, leave a band with no
+/// depth), and mixed pixels.
+fn steps_along_row(
+    t: &Tables<'_>,
+    f: &Frame,
+    p: &Profile,
+    v: usize,
+    span: Range<usize>,
+    out: &mut [u16],
+    label: &mut [u8],
+) {
+    let s = p.stereo;
+    if s.fattening_px <= 0.0 && !s.occlusion && p.flying <= 0.0 {
+        return;
+    }
+    let (w, fb) = (t.cols.len(), f.left_band);
+    let (s0, s1) = (span.start, span.end);
+    let mut found: [(usize, bool); 16] = [(0, false); 16];
+    let mut n = 0;
+    let mut u = s0;
+    while u + 1 < s1 && n < found.len() {
+        let end = (u + 32).min(s1 - 1);
+        if differ(&label[u..end], &label[u + 1..end + 1]) {
+            for j in u..end {
+                if label[j] != label[j + 1] && n < found.len() {
+                    found[n] = (j, label[j] == PLATE);
+                    n += 1;
+                }
+            }
+        }
+        u = end;
+    }
+    let reach = t.reach_rows[v];
+    let vf = v as f32;
+    for &(j, plate_left) in &found[..n] {
+        let (near, far, dir): (usize, isize, isize) = if plate_left {
+            (j, j as isize + 1, 1)
+        } else {
+            (j + 1, j as isize, -1)
+        };
+        let hn = f.hit(f.ray(near as f32, vf));
+        let hf = f.hit(f.ray(far as f32, vf));
+        // This step's own draws, whatever else of the frame is rendered.
+        let draw = |salt: u64| hashed(t.seed, (v * w + j) as u64, salt);
+        if p.flying > 0.0 {
+            for (k, (i, hit)) in [(near, hn), (far as usize, hf)].into_iter().enumerate() {
+                let salt = SALT_FLYING + 2 * k as u64;
+                if draw(salt) < p.flying {
+                    let d = draw(salt + 1) as f32;
+                    let z = hit.plate + (hit.floor - hit.plate) * d;
+                    out[i] = t.repaint(f, i, v, z);
+                }
+            }
+        }
+        if !plate_left && s.occlusion && fb > 0.0 {
+            // Left of a nearer surface the right imager sees the nearer one: no match over
+            // the disparity difference, f·B·(1/Z_near − 1/Z_far) pixels.
+            let band = (fb * (1.0 / hn.plate - 1.0 / hf.floor)).max(0.0) as f64;
+            let band = dithered(band, draw(SALT_BAND)).min(MAX_BAND);
+            for m in 0..band as isize {
+                let i = far - m;
+                if i < s0 as isize || label[i as usize] != FLOOR {
+                    break;
+                }
+                out[i as usize] = 0;
+            }
+            continue;
+        }
+        let mut i = far;
+        for _ in 0..reach {
+            if i < s0 as isize || i as usize >= s1 || label[i as usize] != FLOOR {
+                break;
+            }
+            let hit = f.hit(f.ray(i as f32, vf));
+            out[i as usize] = t.repaint(f, i as usize, v, hit.plate_plane);
+            label[i as usize] = PLATE;
+            i += dir;
+        }
+    }
+}
+
+/// Down each column: the same bleeding across the steps between rows (found on the rows'
+/// result, so the two together bleed over a square window, as a matching window does), over
+/// the rows' rendered `spans` with each column's reach. `steps` is scratch.
+fn steps_down_columns(
+    t: &Tables<'_>,
+    f: &Frame,
+    p: &Profile,
+    (spans, reach_cols): (&[(u32, u32)], &[usize]),
+    steps: &mut Vec<(u32, i8)>,
+    out: &mut [u16],
+    label: &mut [u8],
+) {
+    if p.stereo.fattening_px <= 0.0 {
+        return;
+    }
+    let (w, h) = (t.cols.len(), spans.len());
+    steps.clear();
+    for v in 0..h.saturating_sub(1) {
+        let (a, b) = (v * w, (v + 1) * w);
+        // Where both rows were rendered.
+        let mut u = spans[v].0.max(spans[v + 1].0) as usize;
+        let last = spans[v].1.min(spans[v + 1].1) as usize;
+        while u < last {
+            let end = (u + 32).min(last);
+            if differ(&label[a + u..a + end], &label[b + u..b + end]) {
+                for j in u..end {
+                    let (up, down) = (label[a + j], label[b + j]);
+                    if up != down {
+                        if up == PLATE {
+                            steps.push(((b + j) as u32, 1));
+                        } else {
+                            steps.push(((a + j) as u32, -1));
+                        }
+                    }
+                }
+            }
+            u = end;
+        }
+    }
+    let rendered = |u: usize, v: isize| {
+        v >= 0
+            && (v as usize) < h
+            && (spans[v as usize].0..spans[v as usize].1).contains(&(u as u32))
+    };
+    for &(start, dir) in steps.iter() {
+        let (u, mut v) = (start as usize % w, (start as usize / w) as isize);
+        for _ in 0..reach_cols[u] {
+            if !rendered(u, v) || label[v as usize * w + u] != FLOOR {
+                break;
+            }
+            let hit = f.hit(f.ray(u as f32, v as f32));
+            out[v as usize * w + u] = t.repaint(f, u, v as usize, hit.plate_plane);
+            label[v as usize * w + u] = PLATE;
+            v += dir as isize;
+        }
+    }
+}
+
+/// Where each of `n` bands of rows ends (the last at the last row), each with about as many
+/// pixels of `spans` to render: ascending, none empty unless there are fewer rows than bands.
+fn bands(spans: &[(u32, u32)], n: usize, ends: &mut Vec<usize>) {
+    ends.clear();
+    let total: u64 = spans.iter().map(|&(a, b)| b.saturating_sub(a) as u64).sum();
+    let mut done = 0u64;
+    for (v, &(a, b)) in spans.iter().enumerate() {
+        done += b.saturating_sub(a) as u64;
+        // Band i ends at the first row past its share; the last takes the rest.
+        if ends.len() + 1 < n && done * n as u64 >= total * (ends.len() as u64 + 1) {
+            ends.push(v + 1);
+        }
+    }
+    ends.push(spans.len());
+}
+
 impl Renderer {
     /// A renderer whose noise is drawn from `seed`.
     pub fn new(seed: u64) -> Self {
@@ -481,6 +679,7 @@ impl Renderer {
             steps: Vec::new(),
             spans: Vec::new(),
             wide: Vec::new(),
+            ends: Vec::new(),
             seed: 0,
             reach_rows: Vec::new(),
             reach_cols: Vec::new(),
@@ -586,23 +785,6 @@ impl Renderer {
         }
     }
 
-    /// The correlated field's value at (u, v) of this frame (0 without one).
-    fn correlated(&self, f: &Frame, u: usize, v: usize) -> f32 {
-        match &self.field {
-            Some((_, g)) => {
-                g[((f.field_y + v) & (FIELD_ROWS - 1)) * FIELD_WIDTH + f.field_x + u] as f32
-                    * FIELD_UNIT
-            }
-            None => 0.0,
-        }
-    }
-
-    /// Re-renders pixel (u, v) at exact depth `z`, with the same error the row pass gave it.
-    fn repaint(&self, f: &Frame, out: &mut [u16], w: usize, u: usize, v: usize, z: f32) {
-        let n = self.normals[self.offsets[v].0 as usize + u] as f32 * FIELD_UNIT;
-        out[v * w + u] = f.quantise(z, self.correlated(f, u, v), n, u as f32);
-    }
-
     /// Renders one frame into `out` (resized to width × height): Z16 values in depth units.
     pub fn render(&mut self, scene: &Scene, shot: &Shot, profile: &Profile, out: &mut Vec<u16>) {
         self.render_in(scene, shot, profile, None, out);
@@ -667,25 +849,24 @@ impl Renderer {
                 .as_ref()
                 .filter(|_| f.holes)
                 .map(|(_, m)| m.as_slice()),
+            seed: self.seed,
+            reach_rows: &self.reach_rows,
         };
-        // Rows are independent: in bands, one a thread, the last on this one. Each pixel's
-        // draws are fixed by its row's offsets, so the frame does not depend on the threads.
-        let band = h.div_ceil(threads);
+        // Rows are independent: in bands of about as many pixels to render, one a thread, the
+        // last on this one. Each pixel's draws are fixed by its row's offsets or hashed, so the
+        // frame does not depend on the threads. A row's reflections and its steps along the
+        // row are its own too, and are made with it.
         let (t, f_ref, spans) = (&tables, &f, &self.spans);
         let rows = move |first: usize, out: &mut [u16], label: &mut [u8], scratch: &mut Scratch| {
             for (j, (o, l)) in out.chunks_mut(w).zip(label.chunks_mut(w)).enumerate() {
-                let (a, b) = spans[first + j];
+                let (v, (a, b)) = (first + j, spans[first + j]);
                 if a < b {
-                    row(
-                        t,
-                        f_ref,
-                        profile,
-                        first + j,
-                        a as usize..b as usize,
-                        o,
-                        l,
-                        scratch,
-                    );
+                    let span = a as usize..b as usize;
+                    row(t, f_ref, profile, v, span.clone(), o, l, scratch);
+                    if profile.specular > 0.0 {
+                        specular_row(t, f_ref, profile, v, span.clone(), o);
+                    }
+                    steps_along_row(t, f_ref, profile, v, span, o, l);
                 }
             }
         };
@@ -693,26 +874,36 @@ impl Renderer {
             // No scope on one thread: it would allocate every frame.
             rows(0, out, &mut self.label, &mut self.scratch[0]);
         } else {
+            let mut ends = std::mem::take(&mut self.ends);
+            bands(spans, threads, &mut ends);
             std::thread::scope(|scope| {
-                let bands = out
-                    .chunks_mut(band * w)
-                    .zip(self.label.chunks_mut(band * w))
-                    .zip(self.scratch.iter_mut())
-                    .enumerate();
-                for (i, ((out, label), scratch)) in bands {
-                    if (i + 1) * band >= h {
-                        rows(i * band, out, label, scratch);
+                let (mut out, mut label) = (&mut out[..], &mut self.label[..]);
+                let mut first = 0;
+                for (&end, scratch) in ends.iter().zip(self.scratch.iter_mut()) {
+                    let (o, rest) = std::mem::take(&mut out).split_at_mut((end - first) * w);
+                    let (l, rest_l) = std::mem::take(&mut label).split_at_mut((end - first) * w);
+                    (out, label) = (rest, rest_l);
+                    if end == h {
+                        rows(first, o, l, scratch);
                     } else {
-                        scope.spawn(move || rows(i * band, out, label, scratch));
+                        scope.spawn(move || rows(first, o, l, scratch));
                     }
+                    first = end;
                 }
             });
+            self.ends = ends;
         }
-        if profile.specular > 0.0 {
-            self.specular(&f, profile, out, w, h);
-        }
-        self.steps_along_rows(&f, profile, out, w, h);
-        self.steps_down_columns(&f, profile, out, w, h);
+        let mut steps = std::mem::take(&mut self.steps);
+        steps_down_columns(
+            &tables,
+            &f,
+            profile,
+            (&self.spans, &self.reach_cols),
+            &mut steps,
+            out,
+            &mut self.label,
+        );
+        self.steps = steps;
     }
 
     /// The columns to render of each row: all of them, or those of `regions` widened by what
@@ -754,161 +945,31 @@ impl Renderer {
         self.wide = wide;
     }
 
-    /// Whether column `u` of row `v` was rendered.
-    fn rendered(&self, u: isize, v: isize) -> bool {
-        v >= 0
-            && (v as usize) < self.spans.len()
-            && u >= self.spans[v as usize].0 as isize
-            && u < self.spans[v as usize].1 as isize
-    }
-
-    /// A reflection of something elsewhere: a confident, wrong depth, on pixels with one at
-    /// grazing incidence. After the row pass, on this thread.
-    fn specular(&mut self, f: &Frame, profile: &Profile, out: &mut [u16], w: usize, h: usize) {
-        for v in 0..h {
-            let vf = v as f32;
-            let (a, b) = self.spans[v];
-            for u in a as usize..b as usize {
-                let o = &mut out[v * w + u];
-                let cos = f.cos_incidence(f.ray(u as f32, vf));
-                let i = (v * w + u) as u64;
-                if *o > 0 && hashed(self.seed, i, SALT_SPECULAR) < profile.specular_at(cos) {
-                    let scale = 0.6 + 1.9 * hashed(self.seed, i, SALT_SPECULAR + 1);
-                    *o = (*o as f64 * scale).min(u16::MAX as f64) as u16;
-                }
-            }
-        }
-    }
-
-    /// Along each row: where the plate ends, bleed it outward by the fattening (or, on the
-    /// side the right imager cannot see, leave a band with no depth), and mixed pixels.
-    fn steps_along_rows(&mut self, f: &Frame, p: &Profile, out: &mut [u16], w: usize, h: usize) {
-        let s = p.stereo;
-        if s.fattening_px <= 0.0 && !s.occlusion && p.flying <= 0.0 {
-            return;
-        }
-        let fb = f.left_band;
-        let mut found: [(usize, bool); 16] = [(0, false); 16];
-        for v in 0..h {
-            let row = v * w;
-            let (s0, s1) = (self.spans[v].0 as usize, self.spans[v].1 as usize);
-            let mut n = 0;
-            {
-                let lab = &self.label[row..row + w];
-                let mut u = s0;
-                while u + 1 < s1 && n < found.len() {
-                    let end = (u + 32).min(s1 - 1);
-                    if differ(&lab[u..end], &lab[u + 1..end + 1]) {
-                        for j in u..end {
-                            if lab[j] != lab[j + 1] && n < found.len() {
-                                found[n] = (j, lab[j] == PLATE);
-                                n += 1;
-                            }
-                        }
-                    }
-                    u = end;
-                }
-            }
-            let reach = self.reach_rows[v];
-            let vf = v as f32;
-            for &(j, plate_left) in &found[..n] {
-                let (near, far, dir): (usize, isize, isize) = if plate_left {
-                    (j, j as isize + 1, 1)
-                } else {
-                    (j + 1, j as isize, -1)
-                };
-                let hn = f.hit(f.ray(near as f32, vf));
-                let hf = f.hit(f.ray(far as f32, vf));
-                // This step's own draws, whatever else of the frame is rendered.
-                let draw = |salt: u64| hashed(self.seed, (row + j) as u64, salt);
-                if p.flying > 0.0 {
-                    for (k, (i, hit)) in [(near, hn), (far as usize, hf)].into_iter().enumerate() {
-                        let salt = SALT_FLYING + 2 * k as u64;
-                        if draw(salt) < p.flying {
-                            let t = draw(salt + 1) as f32;
-                            let z = hit.plate + (hit.floor - hit.plate) * t;
-                            self.repaint(f, out, w, i, v, z);
-                        }
-                    }
-                }
-                if !plate_left && s.occlusion && fb > 0.0 {
-                    // Left of a nearer surface the right imager sees the nearer one: no match
-                    // over the disparity difference, f·B·(1/Z_near − 1/Z_far) pixels.
-                    let band = (fb * (1.0 / hn.plate - 1.0 / hf.floor)).max(0.0) as f64;
-                    let band = dithered(band, draw(SALT_BAND)).min(MAX_BAND);
-                    for m in 0..band as isize {
-                        let i = far - m;
-                        if i < s0 as isize || self.label[row + i as usize] != FLOOR {
-                            break;
-                        }
-                        out[row + i as usize] = 0;
-                    }
-                    continue;
-                }
-                let mut i = far;
-                for _ in 0..reach {
-                    if i < s0 as isize || i as usize >= s1 || self.label[row + i as usize] != FLOOR
-                    {
-                        break;
-                    }
-                    let hit = f.hit(f.ray(i as f32, vf));
-                    self.repaint(f, out, w, i as usize, v, hit.plate_plane);
-                    self.label[row + i as usize] = PLATE;
-                    i += dir;
-                }
-            }
-        }
-    }
-
-    /// Down each column: the same bleeding across the steps between rows (found on the rows'
-    /// result, so the two together bleed over a square window, as a matching window does).
-    fn steps_down_columns(&mut self, f: &Frame, p: &Profile, out: &mut [u16], w: usize, h: usize) {
-        let fattening = p.stereo.fattening_px;
-        if fattening <= 0.0 {
-            return;
-        }
-        self.steps.clear();
-        for v in 0..h.saturating_sub(1) {
-            let (a, b) = (v * w, (v + 1) * w);
-            // Where both rows were rendered.
-            let mut u = self.spans[v].0.max(self.spans[v + 1].0) as usize;
-            let last = self.spans[v].1.min(self.spans[v + 1].1) as usize;
-            while u < last {
-                let end = (u + 32).min(last);
-                if differ(&self.label[a + u..a + end], &self.label[b + u..b + end]) {
-                    for j in u..end {
-                        let (up, down) = (self.label[a + j], self.label[b + j]);
-                        if up != down {
-                            if up == PLATE {
-                                self.steps.push(((b + j) as u32, 1));
-                            } else {
-                                self.steps.push(((a + j) as u32, -1));
-                            }
-                        }
-                    }
-                }
-                u = end;
-            }
-        }
-        let steps = std::mem::take(&mut self.steps);
-        for &(start, dir) in &steps {
-            let (u, mut v) = (start as usize % w, (start as usize / w) as isize);
-            let reach = self.reach_cols[u];
-            for _ in 0..reach {
-                if !self.rendered(u as isize, v) || self.label[v as usize * w + u] != FLOOR {
-                    break;
-                }
-                let hit = f.hit(f.ray(u as f32, v as f32));
-                self.repaint(f, out, w, u, v as usize, hit.plate_plane);
-                self.label[v as usize * w + u] = PLATE;
-                v += dir as isize;
-            }
-        }
-        self.steps = steps;
-    }
-
     /// Renders with no noise, dropout, bleeding or quantisation beyond the depth unit.
     pub fn render_exact(scene: &Scene, shot: &Shot, out: &mut Vec<u16>) {
         Renderer::new(0).render(scene, shot, &Profile::EXACT, out);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::bands;
+
+    #[test]
+    fn bands_share_the_pixels_to_render_not_the_rows() {
+        let mut ends = Vec::new();
+        // The lower half of a frame rendered whole, the upper not at all.
+        let spans: Vec<(u32, u32)> = (0..480)
+            .map(|v| if v < 240 { (0, 0) } else { (0, 848) })
+            .collect();
+        bands(&spans, 2, &mut ends);
+        assert_eq!(ends, [360, 480]);
+        bands(&spans, 3, &mut ends);
+        assert_eq!(ends, [320, 400, 480]);
+        // Nothing to render, or fewer rows than bands: still ascending, the last at the end.
+        bands(&[(0, 0); 4], 2, &mut ends);
+        assert_eq!(ends, [1, 4]);
+        bands(&[(0, 8)], 3, &mut ends);
+        assert_eq!(ends, [1, 1]);
     }
 }
