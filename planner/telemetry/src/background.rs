@@ -4,6 +4,13 @@
 //! write identical files; the queue is bounded, so a writer that falls behind slows the loop
 //! and nothing handed over is dropped. Messages go over in batches, a tick's at a time: waking
 //! the thread for each one cost more than logging a small one.
+//!
+//! The thread runs under Linux's idle scheduling class: it has seconds of slack where the loop
+//! has none. On a machine of two cores, its images' zstd held the core the simulator's second
+//! band of rows was to render on for a scheduler's slice at a time (a lower nice value does
+//! not change that; the idle class is preempted at once), and a simulated run took 10–15 %
+//! longer for its images. When the loop keeps every core busy the queue fills and the loop
+//! waits, so the writer always gets its turn.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
@@ -26,6 +33,17 @@ pub(crate) struct Background {
     lost: Arc<AtomicU64>,
 }
 
+/// Puts the calling thread in the idle scheduling class (best effort: elsewhere, or refused,
+/// it keeps its class and competes with the loop as any thread does).
+fn idle_class() {
+    #[cfg(target_os = "linux")]
+    {
+        let param = libc::sched_param { sched_priority: 0 };
+        // SAFETY: a plain system call on the calling thread (pid 0), with a valid parameter.
+        let _ = unsafe { libc::sched_setscheduler(0, libc::SCHED_IDLE, &param) };
+    }
+}
+
 impl Background {
     /// Starts the thread.
     pub(crate) fn start() -> std::io::Result<Self> {
@@ -35,6 +53,7 @@ impl Background {
         let thread = std::thread::Builder::new()
             .name("recording".into())
             .spawn(move || {
+                idle_class();
                 // A message that cannot be logged costs that message, not the ones after it.
                 for batch in rx {
                     for job in batch {
