@@ -288,6 +288,42 @@ pub fn grid(k: &Intrinsics) -> Window {
 /// crawler 2° askew.
 const SHORT_OF_THE_EDGE_AHEAD: f64 = 0.05;
 
+/// The normal equations of a least-squares fit on rows r of four terms: Σ r·rᵀ (its upper
+/// triangle) and Σ r·z, each entry summed in the samples' order, as the matrix products gave
+/// them, without the products' sixteen multiplications a sample.
+#[derive(Default)]
+struct Normal {
+    upper: [f64; 10],
+    rhs: [f64; 4],
+}
+
+impl Normal {
+    #[inline]
+    fn add(&mut self, r: [f64; 4], z: f64) {
+        let mut k = 0;
+        for i in 0..4 {
+            for j in i..4 {
+                self.upper[k] += r[i] * r[j];
+                k += 1;
+            }
+            self.rhs[i] += r[i] * z;
+        }
+    }
+
+    fn matrix(&self) -> Matrix4 {
+        let mut m = Matrix4::zeros();
+        let mut k = 0;
+        for i in 0..4 {
+            for j in i..4 {
+                m[(i, j)] = self.upper[k];
+                m[(j, i)] = self.upper[k];
+                k += 1;
+            }
+        }
+        m
+    }
+}
+
 /// Levels one frame; `ahead` is the distance to the edge ahead when the context knows it (the
 /// floor beyond it is not sampled). `buffers` are reused.
 pub fn level(
@@ -392,21 +428,24 @@ pub fn level(
     }
     // Least squares z = a + b·x + c·y (+ e·x² for a bow) on the inliers, twice: the second
     // time on the inliers of the first fit, which a bowed plate's far part rejoins.
-    let fit = |bow: bool, inlier: &dyn Fn(&Point3, f64) -> bool| {
-        let mut m = Matrix4::zeros();
-        let mut rhs = Vector4::zeros();
+    // A function, not a closure, so that each inlier test is inlined into its loop.
+    fn fit(
+        samples: &[(Point3, f64)],
+        bow: bool,
+        inlier: impl Fn(&Point3, f64) -> bool,
+    ) -> Option<Vector4> {
+        let mut normal = Normal::default();
         for (p, band) in samples.iter() {
             if inlier(p, *band) {
-                let row = Vector4::new(1.0, p.x, p.y, if bow { p.x * p.x } else { 0.0 });
-                m += row * row.transpose();
-                rhs += row * p.z;
+                normal.add([1.0, p.x, p.y, if bow { p.x * p.x } else { 0.0 }], p.z);
             }
         }
+        let mut m = normal.matrix();
         if !bow {
             m[(3, 3)] = 1.0;
         }
-        m.lu().solve(&rhs)
-    };
+        m.lu().solve(&Vector4::from(normal.rhs))
+    }
     let rms = |q: &Vector4| {
         let (mut ss, mut n) = (0.0, 0usize);
         for (p, band) in samples.iter() {
@@ -419,11 +458,11 @@ pub fn level(
         (ss / n.max(1) as f64).sqrt()
     };
     let refit = |bow: bool| {
-        fit(bow, &|p: &Point3, band: f64| {
+        fit(samples, bow, |p: &Point3, band: f64| {
             (nrm.dot(&p.coords) + off).abs() <= band
         })
         .and_then(|q| {
-            fit(bow, &|p: &Point3, band: f64| {
+            fit(samples, bow, |p: &Point3, band: f64| {
                 (p.z - (q[0] + q[1] * p.x + q[2] * p.y + q[3] * p.x * p.x)).abs() <= band
             })
         })
@@ -437,15 +476,16 @@ pub fn level(
     // MIN_BOW. Left free on a flat plate it would trade the pitch for noise.
     // The standard error of the bow term, from the normal matrix of its fit's inliers.
     let bow_error = |q: &Vector4| {
-        let mut m = Matrix4::zeros();
+        let mut normal = Normal::default();
         for (p, band) in samples.iter() {
             let d = p.z - (q[0] + q[1] * p.x + q[2] * p.y + q[3] * p.x * p.x);
             if d.abs() <= *band {
-                let row = Vector4::new(1.0, p.x, p.y, p.x * p.x);
-                m += row * row.transpose();
+                normal.add([1.0, p.x, p.y, p.x * p.x], p.z);
             }
         }
-        m.try_inverse()
+        normal
+            .matrix()
+            .try_inverse()
             .map_or(f64::INFINITY, |inv| rms(q) * inv[(3, 3)].max(0.0).sqrt())
     };
     let coef4 = match refit(true) {

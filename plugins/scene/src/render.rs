@@ -88,6 +88,8 @@ pub struct Renderer {
 struct Scratch {
     cells: Vec<u32>,
     zs: Vec<f32>,
+    /// The steps between the band's rows ([`column_steps`]).
+    steps: Vec<(u32, i8)>,
 }
 
 /// What the row pass reads besides the frame: the tables, the fields and each row's offsets.
@@ -579,26 +581,19 @@ fn steps_along_row(
     }
 }
 
-/// Down each column: the same bleeding across the steps between rows (found on the rows'
-/// result, so the two together bleed over a square window, as a matching window does), over
-/// the rows' rendered `spans` with each column's reach. `steps` is scratch.
-fn steps_down_columns(
-    t: &Tables<'_>,
-    f: &Frame,
-    p: &Profile,
-    (spans, reach_cols): (&[(u32, u32)], &[usize]),
+/// The steps between rows `v` and `v + 1` for each `v` of `pairs`, where both were rendered
+/// (`label` holds the rows from `first`): the pixel on the floor's side and the way to bleed
+/// into it (+1 down, the plate above; −1 up), in the rows' order then the columns'.
+fn column_steps(
+    label: &[u8],
+    first: usize,
+    spans: &[(u32, u32)],
+    w: usize,
+    pairs: Range<usize>,
     steps: &mut Vec<(u32, i8)>,
-    out: &mut [u16],
-    label: &mut [u8],
 ) {
-    if p.stereo.fattening_px <= 0.0 {
-        return;
-    }
-    let (w, h) = (t.cols.len(), spans.len());
-    steps.clear();
-    for v in 0..h.saturating_sub(1) {
-        let (a, b) = (v * w, (v + 1) * w);
-        // Where both rows were rendered.
+    for v in pairs {
+        let (a, b) = ((v - first) * w, (v + 1 - first) * w);
         let mut u = spans[v].0.max(spans[v + 1].0) as usize;
         let last = spans[v].1.min(spans[v + 1].1) as usize;
         while u < last {
@@ -608,9 +603,9 @@ fn steps_down_columns(
                     let (up, down) = (label[a + j], label[b + j]);
                     if up != down {
                         if up == PLATE {
-                            steps.push(((b + j) as u32, 1));
+                            steps.push(((v + 1) as u32 * w as u32 + j as u32, 1));
                         } else {
-                            steps.push(((a + j) as u32, -1));
+                            steps.push((v as u32 * w as u32 + j as u32, -1));
                         }
                     }
                 }
@@ -618,12 +613,26 @@ fn steps_down_columns(
             u = end;
         }
     }
+}
+
+/// Down each column: the same bleeding across the `steps` between rows (found on the rows'
+/// result, so the two together bleed over a square window, as a matching window does), over
+/// the rows' rendered `spans` with each column's reach.
+fn bleed_down_columns(
+    t: &Tables<'_>,
+    f: &Frame,
+    (spans, reach_cols): (&[(u32, u32)], &[usize]),
+    steps: &[(u32, i8)],
+    out: &mut [u16],
+    label: &mut [u8],
+) {
+    let (w, h) = (t.cols.len(), spans.len());
     let rendered = |u: usize, v: isize| {
         v >= 0
             && (v as usize) < h
             && (spans[v as usize].0..spans[v as usize].1).contains(&(u as u32))
     };
-    for &(start, dir) in steps.iter() {
+    for &(start, dir) in steps {
         let (u, mut v) = (start as usize % w, (start as usize / w) as isize);
         for _ in 0..reach_cols[u] {
             if !rendered(u, v) || label[v as usize * w + u] != FLOOR {
@@ -869,12 +878,20 @@ impl Renderer {
                     steps_along_row(t, f_ref, profile, v, span, o, l);
                 }
             }
+            // The steps between this band's rows, now that they are done.
+            scratch.steps.clear();
+            if profile.stereo.fattening_px > 0.0 {
+                let pairs = first..(first + label.len() / w).saturating_sub(1);
+                column_steps(label, first, spans, w, pairs, &mut scratch.steps);
+            }
         };
+        let mut ends = std::mem::take(&mut self.ends);
         if threads == 1 {
             // No scope on one thread: it would allocate every frame.
             rows(0, out, &mut self.label, &mut self.scratch[0]);
+            ends.clear();
+            ends.push(h);
         } else {
-            let mut ends = std::mem::take(&mut self.ends);
             bands(spans, threads, &mut ends);
             std::thread::scope(|scope| {
                 let (mut out, mut label) = (&mut out[..], &mut self.label[..]);
@@ -891,15 +908,29 @@ impl Renderer {
                     first = end;
                 }
             });
-            self.ends = ends;
         }
+        // The steps between rows in the rows' order: each band's, and those across the
+        // boundary after it.
         let mut steps = std::mem::take(&mut self.steps);
-        steps_down_columns(
+        steps.clear();
+        if profile.stereo.fattening_px > 0.0 {
+            let mut last = 0;
+            for (&end, scratch) in ends.iter().zip(&self.scratch) {
+                steps.extend_from_slice(&scratch.steps);
+                // An empty band has no boundary of its own.
+                if end > last && end < h {
+                    last = end;
+                    let boundary = end - 1..end;
+                    column_steps(&self.label, 0, &self.spans, w, boundary, &mut steps);
+                }
+            }
+        }
+        self.ends = ends;
+        bleed_down_columns(
             &tables,
             &f,
-            profile,
             (&self.spans, &self.reach_cols),
-            &mut steps,
+            &steps,
             out,
             &mut self.label,
         );
