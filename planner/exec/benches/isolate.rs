@@ -1,9 +1,10 @@
-//! The cost of calling a back end on its own thread with a deadline (what every back-end call
-//! of a run pays, four to six times a tick) against calling it in place. Run with
-//! `cargo bench -p planner --bench isolate`.
+//! The cost of calling a back end on its own thread with a deadline (what a call to hardware or
+//! a library pays, eight times a tick) against calling it on the loop's thread (the built-in
+//! back ends that are computation only) and in place. Run with
+//! `cargo bench -p planner-exec --bench isolate`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use planner_exec::isolate::Isolated;
+use planner_exec::isolate::{Backend, Inline, Isolated};
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -13,6 +14,17 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             here += 1;
             black_box(here)
+        })
+    });
+    let inline = Backend::Inline(Inline::make(|| Ok::<u64, ()>(0), |_| "counter".into()).unwrap());
+    c.bench_function("call on the loop's thread (inline)", |b| {
+        b.iter(|| {
+            inline
+                .call("add", Duration::from_millis(500), |n| {
+                    *n += 1;
+                    *n
+                })
+                .unwrap()
         })
     });
     let there = Isolated::spawn("bench", || Ok::<u64, ()>(0), |_| "counter".into()).unwrap();
