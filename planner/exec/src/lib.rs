@@ -917,31 +917,10 @@ impl Runner<'_> {
             let part = regions
                 .filter(|(made_for, _)| *made_for == k)
                 .map(|(_, r)| r);
-            let frame = match &part {
-                Some(r) => s.frame_in(t, r),
-                None => s.frame(t),
-            };
-            frame.map(|f| {
-                let got = f.map(|f| match &part {
-                    // The localizer reads only its regions (the rest of a frame made in part
-                    // is stale): only they are handed over.
-                    Some(r) if buffer.len() == f.len() => {
-                        let w = k.width as usize;
-                        for (v, row) in f.chunks_exact(w).enumerate() {
-                            let s = r.span(v as u32);
-                            let (a, b) = (s.start as usize, (s.end as usize).min(w));
-                            if a < b {
-                                buffer[v * w + a..v * w + b].copy_from_slice(&row[a..b]);
-                            }
-                        }
-                    }
-                    _ => {
-                        buffer.clear();
-                        buffer.extend_from_slice(f);
-                    }
-                });
-                (k, got.is_some(), part.is_some(), buffer)
-            })
+            // The localizer reads only its regions of a frame made in part: the rest of the
+            // buffer is stale.
+            s.frame_into(t, part.as_ref(), &mut buffer)
+                .map(|got| (k, got, part.is_some(), buffer))
         });
         let (k, got, part, frame) =
             answered(got).map_err(|f| self.failed(Part::FrameSource, f, Some(leg)))?;

@@ -138,6 +138,18 @@ impl FrameSource for SimCamera {
         lock(&self.world).render_in(time_s, Some(regions), &mut self.buffer);
         Ok(Some(&self.buffer))
     }
+
+    fn frame_into(
+        &mut self,
+        time_s: Real,
+        regions: Option<&Regions>,
+        out: &mut Vec<u16>,
+    ) -> Result<bool, PluginError> {
+        // Rendered where the caller wants it: a frame is 0.8 MB, copied ten times a second of
+        // mission.
+        lock(&self.world).render_in(time_s, regions, out);
+        Ok(true)
+    }
 }
 
 /// The simulated ultrasonic probe.
