@@ -418,13 +418,7 @@ mod tests {
             })
             .unwrap();
         assert_eq!((n, there), (1, here));
-        let e = b
-            .call("boom", Duration::from_secs(5), |_| -> u32 {
-                panic!("bad frame")
-            })
-            .unwrap_err();
-        assert!(matches!(e, CallError::Panicked { message, .. } if message == "bad frame"));
-        assert_eq!(b.call("read", Duration::from_secs(5), |n| *n).unwrap(), 1);
+        survives_a_panicking_call(&b, 1);
         assert_eq!(
             (b.name(), b.stuck(), b.isolated().is_none()),
             ("counter", None, true)
@@ -447,17 +441,20 @@ mod tests {
         assert!(matches!(made, Err(SpawnError::Panicked(m)) if m == "no bus"));
     }
 
-    #[test]
-    fn a_panic_in_a_call_or_in_the_constructor_is_an_error_not_a_crash() {
-        let c = counter();
-        let e = c
+    /// A panic in a call on `b` is that call's error, and `b` (holding `n`) answers the next.
+    fn survives_a_panicking_call(b: &Backend<u32>, n: u32) {
+        let e = b
             .call("boom", Duration::from_secs(5), |_| -> u32 {
                 panic!("bad frame")
             })
             .unwrap_err();
         assert!(matches!(e, CallError::Panicked { message, .. } if message == "bad frame"));
-        // The back end survives its panicking call.
-        assert_eq!(c.call("read", Duration::from_secs(5), |n| *n).unwrap(), 0);
+        assert_eq!(b.call("read", Duration::from_secs(5), |n| *n).unwrap(), n);
+    }
+
+    #[test]
+    fn a_panic_in_a_call_or_in_the_constructor_is_an_error_not_a_crash() {
+        survives_a_panicking_call(&Backend::Isolated(counter()), 0);
         let made = Isolated::<u32>::spawn(
             "test",
             || -> Result<u32, ()> { panic!("no bus") },
