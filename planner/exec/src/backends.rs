@@ -559,6 +559,26 @@ mod tests {
         }
     }
 
+    /// The simulator's back ends and the built-in localizer run on the loop's thread; a CAN
+    /// drive and an instrument's simulator, which talk over a bus or a port, each on its own.
+    #[test]
+    fn only_back_ends_that_are_computation_run_on_the_loops_thread() {
+        let inline = |b: &super::Backends| {
+            [
+                b.source.isolated().is_none(),
+                b.localizer.isolated().is_none(),
+                b.drive.isolated().is_none(),
+                b.probe.isolated().is_none(),
+            ]
+        };
+        let b = super::build(&mission(|t| t, "receipt-2x1-steel.yaml")).unwrap();
+        assert_eq!(inline(&b), [true; 4]);
+        let b = super::build(&mission(|t| t, "scorpion2-cia402.yaml")).unwrap();
+        assert_eq!(inline(&b), [true, true, false, true]);
+        let b = super::build(&mission(|t| t, "peak-line-scans.yaml")).unwrap();
+        assert_eq!(inline(&b), [true, true, true, false]);
+    }
+
     fn mission(edit: impl Fn(String) -> String, name: &str) -> planner_mission::model::Mission {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../missions");
         let text = edit(std::fs::read_to_string(root.join(name)).unwrap());
