@@ -40,7 +40,15 @@ fn bench(c: &mut Criterion) {
         (1u32, "tick with a depth image"),
         (0, "tick without images"),
     ] {
-        let mut rec = Recording::create(&dir.join("bench.mcap"), &plan, MISSION, &[], 0).unwrap();
+        let mut rec = Recording::create(
+            &dir.join("bench.mcap"),
+            &plan,
+            MISSION,
+            &[],
+            0,
+            planner_telemetry::recording::Pace::AsFastAsPossible,
+        )
+        .unwrap();
         let ticks = run(c, name, &mut rec, every == 1, &frame, &k, &e);
         rec.close().unwrap();
         let size = std::fs::metadata(dir.join("bench.mcap")).unwrap().len();

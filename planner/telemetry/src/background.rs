@@ -5,12 +5,14 @@
 //! and nothing handed over is dropped. Messages go over in batches, a tick's at a time: waking
 //! the thread for each one cost more than logging a small one.
 //!
-//! The thread runs under Linux's idle scheduling class: it has seconds of slack where the loop
-//! has none. On a machine of two cores, its images' zstd held the core the simulator's second
-//! band of rows was to render on for a scheduler's slice at a time (a lower nice value does
-//! not change that; the idle class is preempted at once), and a simulated run took 10–15 %
-//! longer for its images. When the loop keeps every core busy the queue fills and the loop
-//! waits, so the writer always gets its turn.
+//! In a run that goes as fast as the machine allows, the thread runs under Linux's idle
+//! scheduling class: it has seconds of slack where the loop has none. On a machine of two
+//! cores, its images' zstd held the core the simulator's second band of rows was to render on
+//! for a scheduler's slice at a time (a lower nice value does not change that; the idle class
+//! is preempted at once), and a simulated run took 10–15 % longer for its images. When the loop
+//! keeps every core busy the queue fills and the loop waits, so the writer gets its turn. On
+//! the wall clock it keeps the normal class: there the loop sleeps between ticks, and another
+//! busy process must not starve the writer until a full queue holds the loop past its watchdog.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
@@ -45,15 +47,17 @@ fn idle_class() {
 }
 
 impl Background {
-    /// Starts the thread.
-    pub(crate) fn start() -> std::io::Result<Self> {
+    /// Starts the thread, in the idle scheduling class when `idle`.
+    pub(crate) fn start(idle: bool) -> std::io::Result<Self> {
         let (tx, rx) = sync_channel::<Vec<Job>>(QUEUE);
         let lost = Arc::new(AtomicU64::new(0));
         let failed = lost.clone();
         let thread = std::thread::Builder::new()
             .name("recording".into())
             .spawn(move || {
-                idle_class();
+                if idle {
+                    idle_class();
+                }
                 // A message that cannot be logged costs that message, not the ones after it.
                 for batch in rx {
                     for job in batch {
@@ -121,7 +125,7 @@ mod tests {
     #[test]
     fn jobs_run_in_the_order_handed_over_and_all_before_finish_returns() {
         let seen = Arc::new(Mutex::new(Vec::new()));
-        let mut bg = Background::start().unwrap();
+        let mut bg = Background::start(true).unwrap();
         for i in 0..(3 * QUEUE) {
             let seen = seen.clone();
             bg.run(move || seen.lock().unwrap().push(i));
@@ -133,10 +137,24 @@ mod tests {
         assert_eq!(*seen.lock().unwrap(), (0..3 * QUEUE).collect::<Vec<_>>());
     }
 
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn the_writer_takes_only_idle_time_when_asked_to() {
+        for (idle, policy) in [(true, libc::SCHED_IDLE), (false, libc::SCHED_OTHER)] {
+            let seen = Arc::new(Mutex::new(None));
+            let mut bg = Background::start(idle).unwrap();
+            let s = seen.clone();
+            // SAFETY: a plain system call on the calling thread.
+            bg.run(move || *s.lock().unwrap() = Some(unsafe { libc::sched_getscheduler(0) }));
+            bg.finish().unwrap();
+            assert_eq!(*seen.lock().unwrap(), Some(policy), "idle: {idle}");
+        }
+    }
+
     #[test]
     fn a_message_that_cannot_be_logged_is_counted_and_the_later_ones_are_still_logged() {
         let seen = Arc::new(Mutex::new(Vec::new()));
-        let mut bg = Background::start().unwrap();
+        let mut bg = Background::start(true).unwrap();
         for i in 0..6 {
             let seen = seen.clone();
             bg.run(move || {

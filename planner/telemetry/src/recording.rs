@@ -27,6 +27,27 @@ use std::fs::File;
 use std::path::Path;
 use std::sync::Arc;
 
+/// How the run the recording is of keeps time, which decides how its writer competes for the
+/// machine ([`crate::background`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pace {
+    /// A simulation as fast as the machine allows: the writer takes only idle time.
+    AsFastAsPossible,
+    /// The wall clock's (hardware, watched live): the writer competes as any thread.
+    WallClock,
+}
+
+impl Pace {
+    /// The pace of a run on the wall clock or not.
+    pub fn of(on_wall: bool) -> Pace {
+        if on_wall {
+            Pace::WallClock
+        } else {
+            Pace::AsFastAsPossible
+        }
+    }
+}
+
 /// Chunk size: small enough that a power cut loses little, large enough to compress well.
 const CHUNK_BYTES: u64 = 1 << 20;
 
@@ -227,6 +248,7 @@ impl Recording {
         mission_text: &str,
         plugins: &[(&str, &str)],
         epoch_ns: u64,
+        pace: Pace,
     ) -> std::io::Result<Recording> {
         let io = |e: foxglove::FoxgloveError| std::io::Error::other(e.to_string());
         let file = File::create(path)?;
@@ -396,7 +418,7 @@ impl Recording {
             statics: Some((Arc::new(tf_static), camera, Arc::new(scene), drawn)),
             last_statics: 0.0,
             writer: Some(writer),
-            bg: Background::start()?,
+            bg: Background::start(pace == Pace::AsFastAsPossible)?,
             tf: Arc::new(tf),
             image: Arc::new(image),
             points: Arc::new(points),

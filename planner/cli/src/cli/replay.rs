@@ -107,6 +107,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 ("source", "replay"),
             ],
             m.simulation.start_unix_ns,
+            planner_telemetry::recording::Pace::AsFastAsPossible,
         )
         .with_context(|| format!("cannot create {}", mcap_path.display()))?,
     ));

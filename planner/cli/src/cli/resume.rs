@@ -275,6 +275,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         &mission_text,
         &plugins,
         epoch_ns,
+        planner_telemetry::recording::Pace::of(on_wall),
     )
     .with_context(|| format!("cannot create {}", recording_path.display()))?;
     rec.observe(Box::new(recording));

@@ -201,6 +201,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         &mission_text,
         &plugins,
         epoch_ns,
+        planner_telemetry::recording::Pace::of(on_wall),
     )
     .with_context(|| {
         format!(
