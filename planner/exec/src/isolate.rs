@@ -269,12 +269,6 @@ impl<T: 'static> Backend<T> {
     }
 }
 
-impl<T> From<Isolated<T>> for Backend<T> {
-    fn from(b: Isolated<T>) -> Self {
-        Backend::Isolated(b)
-    }
-}
-
 /// A back end on the loop's own thread.
 pub struct Inline<T> {
     value: Rc<RefCell<T>>,
