@@ -245,14 +245,6 @@ impl<T: 'static> Backend<T> {
         }
     }
 
-    /// Whether a call got stuck on this back end (an inline one never does: it returns).
-    pub fn stuck(&self) -> Option<&'static str> {
-        match self {
-            Backend::Isolated(b) => b.stuck(),
-            Backend::Inline(_) => None,
-        }
-    }
-
     /// Waits on this handle end as soon as `flag` is set; an inline back end has no wait.
     pub fn interrupt_on(&mut self, flag: Arc<AtomicBool>) {
         if let Backend::Isolated(b) = self {
@@ -413,10 +405,7 @@ mod tests {
             .unwrap();
         assert_eq!((n, there), (1, here));
         survives_a_panicking_call(&b, 1);
-        assert_eq!(
-            (b.name(), b.stuck(), b.isolated().is_none()),
-            ("counter", None, true)
-        );
+        assert_eq!((b.name(), b.isolated().is_none()), ("counter", true));
         // A call from within a call is an error, not a double borrow.
         let Backend::Inline(b) = b else {
             unreachable!()

@@ -1,11 +1,11 @@
 //! The safety supervisor: a thread of its own beside the control loop. It hears the loop's
 //! heartbeat every tick and stops the drive (a quick stop, on the drive's own thread) the
 //! moment the loop falls silent past its limit or an e-stop is asked for (Ctrl-C, SIGTERM,
-//! SIGHUP, a ROS 2 `estop`), without waiting for the loop's next tick. A simulated drive on the
-//! loop's thread is not stopped from here: its world moves only when the loop commands it, and
-//! the loop takes the e-stop at its next tick. A loop that stays silent
+//! SIGHUP, a ROS 2 `estop`), without waiting for the loop's next tick. A loop that stays silent
 //! after that is given up on: `on_stall` is called (the command line ends the process there,
-//! its records flushed row by row).
+//! its records flushed row by row). A simulated drive on the loop's thread is not stopped from
+//! here: its world moves only when the loop commands it, and the loop takes the e-stop at its
+//! next tick.
 //!
 //! Calls into back ends have deadlines of their own ([`super::isolate`]), so the loop falls
 //! silent only when the engine itself is held (a disk that blocks a write, a bug).
@@ -43,8 +43,8 @@ fn quick_stop(drive: &Isolated<Box<dyn Drive>>) {
 
 impl Supervisor {
     /// Watches a loop that must beat at least every `limit`, stopping `drive` (when on a
-    /// thread of its own) when it does not or when `estop` is set; `on_stall` is called once if the loop is still silent
-    /// `limit` after its drive was stopped.
+    /// thread of its own) when it does not or when `estop` is set; `on_stall` is called once
+    /// if the loop is still silent `limit` after its drive was stopped.
     pub fn start(
         drive: Option<Isolated<Box<dyn Drive>>>,
         estop: Arc<AtomicBool>,

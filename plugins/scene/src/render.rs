@@ -913,15 +913,15 @@ impl Renderer {
         // boundary after it.
         let mut steps = std::mem::take(&mut self.steps);
         steps.clear();
-        // Room for the bands' steps as their own buffers have grown and a row of steps across
-        // each boundary: what a frame needs allocates only when the bands' buffers do.
-        let room = self
-            .scratch
-            .iter()
-            .map(|s| s.steps.capacity())
-            .sum::<usize>();
-        steps.reserve(room + (ends.len() - 1) * w);
         if profile.stereo.fattening_px > 0.0 {
+            // Room for the bands' steps as their own buffers have grown and a row of steps
+            // across each boundary: a frame allocates only when the bands' buffers do.
+            let room = self
+                .scratch
+                .iter()
+                .map(|s| s.steps.capacity())
+                .sum::<usize>();
+            steps.reserve(room + (ends.len() - 1) * w);
             let mut last = 0;
             for (&end, scratch) in ends.iter().zip(&self.scratch) {
                 steps.extend_from_slice(&scratch.steps);
