@@ -53,7 +53,7 @@ pub struct DepthEdge {
     scratch: Vec<f64>,
     raster: paper::Raster,
     best: Vec<f64>,
-    steps: Vec<(u32, f64)>,
+    lines: scan::Lines,
     /// The pixels the robust mode reads of the frame at hand ([`reads`]).
     regions: Regions,
 }
@@ -76,7 +76,7 @@ impl DepthEdge {
             scratch: Vec::with_capacity(1024),
             raster: paper::Raster::default(),
             best: Vec::with_capacity(256),
-            steps: Vec::with_capacity(1024),
+            lines: scan::Lines::default(),
             regions: Regions::default(),
         }
     }
@@ -134,9 +134,7 @@ impl DepthEdge {
         let cfg = &self.cfg;
         let side = ctx.edge_side.sign();
         let w = lv.k.width as usize;
-        let mut seen = scan::Seen::default();
-        self.image_parallel.clear();
-        let mut outward = 1.0;
+        self.lines.lines.clear();
         for v in 0..lv.k.height as usize {
             let Some((pc, _)) = lv.on_plate(lv.k.ppx, v as f64) else {
                 continue;
@@ -155,16 +153,16 @@ impl DepthEdge {
             let n = (u_out - u_in).abs() as usize + 1;
             let start = (u_in.round() as isize, v as isize);
             let n = Self::within(regions, start, (step, 0), n);
-            if n == 0 {
-                continue;
+            if n > 0 {
+                self.lines.lines.push((start, (step, 0), n));
             }
-            let Some((ue, ve)) = scan::scan(lv, frame.data, w, start, (step, 0), n, &mut seen)
-            else {
-                continue;
-            };
-            outward = step as f64;
-            self.image_parallel.push((ue, ve));
         }
+        let data = frame.data;
+        let (seen, last) = self.lines.run(
+            |&(start, step, n), seen, _| scan::scan(lv, data, w, start, step, n, seen),
+            &mut self.image_parallel,
+        );
+        let outward = last.map_or(1.0, |i| self.lines.lines[i].1.0 as f64);
         self.steps_out.0 = outward;
         // Take the camera's bleed off each point along its row: the boundary's image slope
         // comes from a line through the points themselves (a straight edge on a plane images
@@ -241,30 +239,23 @@ impl DepthEdge {
         let v_far = Self::row(lv, window.1, 0.5 * (y0 + y1))?;
         let n = (v_near - v_far).abs() as usize + 1;
         let step = if v_far <= v_near { -1 } else { 1 };
-        let mut seen = scan::Seen::default();
-        self.image_ahead.clear();
+        self.lines.lines.clear();
         let mut u = u_lo.floor() as isize;
         while u as f64 <= u_hi {
             let start = (u, v_near.round() as isize);
             let n = Self::within(regions, start, (0, step), n);
-            if n > 0
-                && let Some(found) = scan::step_scan(
-                    lv,
-                    frame.data,
-                    w,
-                    start,
-                    (0, step),
-                    n,
-                    &mut seen,
-                    &mut self.steps,
-                )
-            {
-                self.image_ahead.push(found);
+            if n > 0 {
+                self.lines.lines.push((start, (0, step), n));
             }
             // Every other column where the edge is tracked; the search over the whole view,
             // most frames of a leg, only finds it (a third of the columns still pin it).
             u += if tracked { 2 } else { 6 };
         }
+        let data = frame.data;
+        self.lines.run(
+            |&(start, step, n), seen, buf| scan::step_scan(lv, data, w, start, step, n, seen, buf),
+            &mut self.image_ahead,
+        );
         let outward = step as f64;
         self.steps_out.1 = outward;
         let bleed = cfg.edge_bleed.for_sign(side);

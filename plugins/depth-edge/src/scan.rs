@@ -27,6 +27,66 @@ pub struct Seen {
     pub missing: usize,
 }
 
+/// A scan line to run: its first pixel, its step and how many pixels it covers.
+pub type Start = ((isize, isize), (isize, isize), usize);
+
+/// A frame's scan lines and the buffers to run them on two cores.
+#[derive(Debug, Default)]
+pub struct Lines {
+    /// The lines to run, in order.
+    pub lines: Vec<Start>,
+    second: Vec<(f64, f64)>,
+    bufs: [Vec<(u32, f64)>; 2],
+}
+
+impl Lines {
+    /// Runs every line with `scan` (given its line, counters and a reused buffer), the first
+    /// half of their pixels on the helper core and the rest on this one
+    /// ([`planner_sdk::join`]); each line is scanned as on its own, so the halves change no
+    /// answer. The points found go to `found` in the lines' order. Returns what the scans saw
+    /// and the index of the last line that found a point.
+    pub fn run<F>(&mut self, scan: F, found: &mut Vec<(f64, f64)>) -> (Seen, Option<usize>)
+    where
+        F: Fn(&Start, &mut Seen, &mut Vec<(u32, f64)>) -> Option<(f64, f64)> + Sync,
+    {
+        let total: usize = self.lines.iter().map(|l| l.2).sum();
+        let mut done = 0;
+        let split = self
+            .lines
+            .iter()
+            .position(|l| {
+                done += l.2;
+                2 * done >= total
+            })
+            .map_or(self.lines.len(), |i| i + 1);
+        let (first, rest) = self.lines.split_at(split);
+        let [b0, b1] = &mut self.bufs;
+        let second = &mut self.second;
+        found.clear();
+        second.clear();
+        let part = |lines: &[Start], offset: usize, out: &mut Vec<(f64, f64)>, buf: &mut Vec<_>| {
+            let (mut seen, mut last) = (Seen::default(), None);
+            for (i, l) in lines.iter().enumerate() {
+                if let Some(p) = scan(l, &mut seen, buf) {
+                    out.push(p);
+                    last = Some(offset + i);
+                }
+            }
+            (seen, last)
+        };
+        let ((s1, l1), (s2, l2)) = planner_sdk::join::join(
+            || part(first, 0, found, b0),
+            || part(rest, split, second, b1),
+        );
+        found.extend_from_slice(second);
+        let seen = Seen {
+            pixels: s1.pixels + s2.pixels,
+            missing: s1.missing + s2.missing,
+        };
+        (seen, l2.or(l1))
+    }
+}
+
 /// A scan line through the image: its pixels' raw depths and rays, which are affine along the
 /// line (the scans run through tens of thousands of pixels a frame: a matrix product each would
 /// be most of the localizer's time).
@@ -289,4 +349,45 @@ pub fn step_scan(
     // floor are the side of the step the second imager could not see, not the step.
     let at = buf[k - 1].0 as f64 + 0.5;
     Some(position(start, step, at))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A stand-in scan: finds a point on lines whose start column is not a multiple of three,
+    /// counting each line's pixels and using the buffer as a real scan does.
+    fn fake(l: &Start, seen: &mut Seen, buf: &mut Vec<(u32, f64)>) -> Option<(f64, f64)> {
+        buf.clear();
+        buf.extend((0..l.2 as u32).map(|i| (i, i as f64)));
+        seen.pixels += l.2;
+        seen.missing += l.2 / 7;
+        (l.0.0 % 3 != 0).then_some((l.0.0 as f64, buf.len() as f64))
+    }
+
+    #[test]
+    fn lines_run_in_halves_give_what_they_give_one_after_the_other() {
+        let mut lines = Lines::default();
+        for count in [0usize, 1, 2, 3, 17, 200] {
+            lines.lines.clear();
+            lines
+                .lines
+                .extend((0..count).map(|i| ((i as isize, 5), (0, -1), 10 + (i * 37) % 90)));
+            let (mut found, mut want) = (Vec::new(), Vec::new());
+            let (seen, last) = lines.run(fake, &mut found);
+            let (mut seen_want, mut last_want, mut buf) = (Seen::default(), None, Vec::new());
+            for (i, l) in lines.lines.iter().enumerate() {
+                if let Some(p) = fake(l, &mut seen_want, &mut buf) {
+                    want.push(p);
+                    last_want = Some(i);
+                }
+            }
+            assert_eq!(found, want, "{count} lines");
+            assert_eq!(last, last_want);
+            assert_eq!(
+                (seen.pixels, seen.missing),
+                (seen_want.pixels, seen_want.missing)
+            );
+        }
+    }
 }

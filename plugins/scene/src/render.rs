@@ -8,8 +8,9 @@
 //! operations per pixel in a loop the compiler vectorises, streaming nothing but the output, a
 //! label byte and the field. The steps where the plate ends are then found by comparing whole
 //! rows, and only the few pixels about them are touched again (bleeding, occlusion, mixed
-//! pixels). Every buffer is reused: no allocation per frame once warm on one thread (the row
-//! pass on several, [`Renderer::with_threads`], starts their scoped threads each frame). A
+//! pixels). Every buffer is reused: no allocation per frame once warm. The row pass can be split
+//! in bands ([`Renderer::with_threads`]), halved between the SDK's helper core and the caller's
+//! ([`planner_sdk::join`]: a band is not worth a thread's start, 40–60 µs here). A
 //! frame can be rendered in part, only where a localizer reads ([`Renderer::render_in`]), each
 //! pixel as the whole frame has it.
 
@@ -662,6 +663,34 @@ fn bands(spans: &[(u32, u32)], n: usize, ends: &mut Vec<usize>) {
     ends.push(spans.len());
 }
 
+/// Renders the bands ending at `ends` (the first starting at row `first`) into `out` and
+/// `label`, halving them between the helper core and this one ([`planner_sdk::join`]).
+fn in_bands<R>(
+    rows: &R,
+    ends: &[usize],
+    first: usize,
+    w: usize,
+    out: &mut [u16],
+    label: &mut [u8],
+    scratch: &mut [Scratch],
+) where
+    R: Fn(usize, &mut [u16], &mut [u8], &mut Scratch) + Sync,
+{
+    if let [_] = ends {
+        rows(first, out, label, &mut scratch[0]);
+        return;
+    }
+    let half = ends.len() / 2;
+    let split = ends[half - 1];
+    let (o1, o2) = out.split_at_mut((split - first) * w);
+    let (l1, l2) = label.split_at_mut((split - first) * w);
+    let (s1, s2) = scratch.split_at_mut(half);
+    planner_sdk::join::join(
+        || in_bands(rows, &ends[..half], first, w, o1, l1, s1),
+        || in_bands(rows, &ends[half..], split, w, o2, l2, s2),
+    );
+}
+
 impl Renderer {
     /// A renderer whose noise is drawn from `seed`.
     pub fn new(seed: u64) -> Self {
@@ -701,8 +730,9 @@ impl Renderer {
         }
     }
 
-    /// The same renderer with its row pass on `n` threads (1, the default: the calling thread
-    /// only). The frames do not depend on it.
+    /// The same renderer with its row pass in `n` bands (1, the default: on the calling thread
+    /// only), shared between the calling thread and the helper core. The frames do not depend
+    /// on it.
     pub fn with_threads(mut self, n: usize) -> Self {
         self.threads = n.max(1);
         self
@@ -861,8 +891,8 @@ impl Renderer {
             seed: self.seed,
             reach_rows: &self.reach_rows,
         };
-        // Rows are independent: in bands of about as many pixels to render, one a thread, the
-        // last on this one. Each pixel's draws are fixed by its row's offsets or hashed, so the
+        // Rows are independent: in bands of about as many pixels to render, on two cores.
+        // Each pixel's draws are fixed by its row's offsets or hashed, so the
         // frame does not depend on the threads. A row's reflections and its steps along the
         // row are its own too, and are made with it.
         let (t, f_ref, spans) = (&tables, &f, &self.spans);
@@ -886,29 +916,8 @@ impl Renderer {
             }
         };
         let mut ends = std::mem::take(&mut self.ends);
-        if threads == 1 {
-            // No scope on one thread: it would allocate every frame.
-            rows(0, out, &mut self.label, &mut self.scratch[0]);
-            ends.clear();
-            ends.push(h);
-        } else {
-            bands(spans, threads, &mut ends);
-            std::thread::scope(|scope| {
-                let (mut out, mut label) = (&mut out[..], &mut self.label[..]);
-                let mut first = 0;
-                for (&end, scratch) in ends.iter().zip(self.scratch.iter_mut()) {
-                    let (o, rest) = std::mem::take(&mut out).split_at_mut((end - first) * w);
-                    let (l, rest_l) = std::mem::take(&mut label).split_at_mut((end - first) * w);
-                    (out, label) = (rest, rest_l);
-                    if end == h {
-                        rows(first, o, l, scratch);
-                    } else {
-                        scope.spawn(move || rows(first, o, l, scratch));
-                    }
-                    first = end;
-                }
-            });
-        }
+        bands(spans, threads, &mut ends);
+        in_bands(&rows, &ends, 0, w, out, &mut self.label, &mut self.scratch);
         // The steps between rows in the rows' order: each band's, and those across the
         // boundary after it.
         let mut steps = std::mem::take(&mut self.steps);

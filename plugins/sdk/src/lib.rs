@@ -3,8 +3,9 @@
 //! Everything a plugin and the engine exchange is defined here, in the units and frames of the
 //! project's conventions: the plate frame and its named edges ([`frames`]), poses ([`pose`]), what
 //! a localizer reports ([`estimate`]), what the engine asks a leg to do ([`leg`]), the camera
-//! model a frame source hands over ([`camera`]), the plugin traits ([`localization`], [`drive`], [`probe`], [`source`]), the pixels a localizer reads ([`regions`]) and the
-//! errors a plugin returns ([`error`]).
+//! model a frame source hands over ([`camera`]), the plugin traits ([`localization`], [`drive`], [`probe`], [`source`]), the pixels a localizer reads ([`regions`]), the
+//! errors a plugin returns ([`error`]) and a second core for back ends that run on the loop's
+//! thread ([`join`]).
 //!
 //! Numbers are SI inside (metres, radians, seconds); the serialised forms of these types use
 //! millimetres and degrees with the unit in the field name, as files and people expect.
@@ -58,6 +59,7 @@ pub mod drive;
 pub mod error;
 pub mod estimate;
 pub mod frames;
+pub mod join;
 pub mod leg;
 pub mod localization;
 pub mod math;
