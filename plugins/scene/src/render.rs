@@ -49,8 +49,10 @@ type HoleKey = (f64, f64);
 #[derive(Debug, Clone)]
 pub struct Renderer {
     rng: Rng,
-    /// Column numbers as f32 (the row loop's only per-column input besides the tables).
+    /// Column numbers as f32 (the row loop's only per-column input besides the tables), and
+    /// those of every fourth column (the blocks the hole mask is looked up for).
     cols: Vec<f32>,
+    blocks: Vec<f32>,
     /// Per frame: the label of each pixel.
     label: Vec<u8>,
     /// Per row, for each thread rendering rows: each pixel's cell of the hole mask and its
@@ -96,6 +98,7 @@ struct Scratch {
 /// What the row pass reads besides the frame: the tables, the fields and each row's offsets.
 struct Tables<'a> {
     cols: &'a [f32],
+    blocks: &'a [f32],
     offsets: &'a [(u32, u32)],
     normals: &'a [i16],
     uniforms: &'a [u16],
@@ -110,12 +113,9 @@ struct Tables<'a> {
 impl Tables<'_> {
     /// Pixel (u, v) rendered at exact depth `z`, with the same error the row pass gave it.
     fn repaint(&self, f: &Frame, u: usize, v: usize, z: f32) -> u16 {
-        let n = self.normals[self.offsets[v].0 as usize + u] as f32 * FIELD_UNIT;
+        let n = self.normals[self.offsets[v].0 as usize + u] as f32;
         let c = match self.field {
-            Some(g) => {
-                g[((f.field_y + v) & (FIELD_ROWS - 1)) * FIELD_WIDTH + f.field_x + u] as f32
-                    * FIELD_UNIT
-            }
+            Some(g) => g[((f.field_y + v) & (FIELD_ROWS - 1)) * FIELD_WIDTH + f.field_x + u] as f32,
             None => 0.0,
         };
         f.quantise(z, c, n, u as f32)
@@ -143,7 +143,9 @@ struct Frame {
     d1: f32,
     radius: f32,
     inv_cz: f32,
-    /// Error: σ = sigma_k·Z², split into correlated (a) and white (b) parts.
+    /// Error: σ = sigma_k·Z², split into correlated (a) and white (b) parts, each per step of
+    /// its table ([`FIELD_UNIT`], a power of two: the products are exactly those of the unit
+    /// errors, for a multiplication less per pixel).
     sigma_k: f32,
     a: f32,
     b: f32,
@@ -267,8 +269,8 @@ impl Frame {
         (-z / (x * x + y * y + z * z).sqrt()).clamp(0.0, 1.0)
     }
 
-    /// The reported value for exact depth `z` with unit errors `c` (correlated) and `n` (white)
-    /// at column `u`: 0 when out of range or in the image's left band.
+    /// The reported value for exact depth `z` with errors `c` (correlated) and `n` (white), in
+    /// steps of [`FIELD_UNIT`], at column `u`: 0 when out of range or in the image's left band.
     #[inline(always)]
     fn quantise(&self, z: f32, c: f32, n: f32, u: f32) -> u16 {
         let zn = z + (self.a * c + self.b * n) * self.sigma_k * z * z;
@@ -286,6 +288,8 @@ impl Frame {
 struct Row<'a> {
     v: f32,
     cols: &'a [f32],
+    /// The columns of the row's blocks of four (the hole mask's look-ups), from the first.
+    blocks: &'a [f32],
     bits: &'a [u16],
     /// The correlated field's row, in steps of [`FIELD_UNIT`].
     corr: &'a [i16],
@@ -310,24 +314,29 @@ fn row_kernel(
     let (cols, bits, corr, white) = (&r.cols[..w], &r.bits[..w], &r.corr[..w], &r.white[..w]);
     let (label, cells, zs) = (&mut label[..w], &mut cells[..w], &mut zs[..w]);
     let out = &mut out[..w];
-    let plate = match (f.radius > 0.0 || f.q != 0.0, f.holes) {
-        (true, true) => geometry_row::<true, true>(f, r.v, cols, label, cells, zs),
-        (true, false) => geometry_row::<true, false>(f, r.v, cols, label, cells, zs),
-        (false, true) => geometry_row::<false, true>(f, r.v, cols, label, cells, zs),
-        (false, false) => geometry_row::<false, false>(f, r.v, cols, label, cells, zs),
+    let shaped = f.radius > 0.0 || f.q != 0.0;
+    let plate = if shaped {
+        geometry_row::<true>(f, r.v, cols, label, zs)
+    } else {
+        geometry_row::<false>(f, r.v, cols, label, zs)
     };
-    let [c0, c1, c2] = r.dropout;
-    let unit = 1.0 / 65536.0;
+    if f.holes {
+        // Only the blocks where the row meets the plate are looked up.
+        let blocks = plate.start / 4..plate.end.div_ceil(4);
+        let (blocks, cells) = (&r.blocks[blocks.clone()], &mut cells[blocks]);
+        if shaped {
+            hole_cells::<true>(f, r.v, blocks, cells);
+        } else {
+            hole_cells::<false>(f, r.v, blocks, cells);
+        }
+    }
+    // The uniforms are in steps of 2⁻¹⁶: the dropout's probability is scaled to them (by a
+    // power of two, so exactly) rather than each uniform to [0, 1).
+    let [c0, c1, c2] = r.dropout.map(|c| c * 65536.0);
     for u in 0..w {
         let uf = cols[u];
-        let u1 = bits[u] as f32 * unit;
-        let kept = u1 >= c0 + uf * (c1 + uf * c2);
-        let q = f.quantise(
-            zs[u],
-            corr[u] as f32 * FIELD_UNIT,
-            white[u] as f32 * FIELD_UNIT,
-            uf,
-        );
+        let kept = bits[u] as f32 >= c0 + uf * (c1 + uf * c2);
+        let q = f.quantise(zs[u], corr[u] as f32, white[u] as f32, uf);
         out[u] = if kept { q } else { 0 };
     }
     plate
@@ -353,24 +362,15 @@ unsafe fn row_avx2(
 /// The geometry of one row: label, hit and exact depth of every pixel. Returns the span from
 /// its first plate pixel to its last (empty when it has none).
 #[inline(always)]
-fn geometry_row<const SHAPED: bool, const HOLES: bool>(
+fn geometry_row<const SHAPED: bool>(
     f: &Frame,
     v: f32,
     cols: &[f32],
     label: &mut [u8],
-    cells: &mut [u32],
     zs: &mut [f32],
 ) -> std::ops::Range<usize> {
     let w = cols.len();
-    let (label, cells, zs) = (&mut label[..w], &mut cells[..w], &mut zs[..w]);
-    let (ox, oy) = f.hole_offset;
-    let m = HOLE_CELLS as i32 - 1;
-    let inv = 1.0 / HOLE_CELL as f32;
-    let cell = |x: f32| {
-        let c = max(min(x * inv, 1e6), -1e6);
-        // SAFETY: `c` is finite and within ±10⁶ (a NaN yields a bound): it fits an i32.
-        unsafe { c.to_int_unchecked::<i32>() }
-    };
+    let (label, zs) = (&mut label[..w], &mut zs[..w]);
     // The span as min and max reductions over the row, which vectorise with the rest.
     let (mut first, mut last) = (w as u32, 0u32);
     for u in 0..w {
@@ -379,18 +379,34 @@ fn geometry_row<const SHAPED: bool, const HOLES: bool>(
         label[u] = hit.on as u8;
         first = first.min(if hit.on { u as u32 } else { w as u32 });
         last = last.max(if hit.on { u as u32 + 1 } else { 0 });
-        // The hit's cell of the hole mask, as the bit index the holes pass reads. Wrapping
-        // arithmetic and a shift: the mask keeps the result in range, and an overflow check
-        // (on in test builds) would keep this loop from vectorising.
-        if HOLES {
-            let (cx, cy) = (
-                cell(hit.x).wrapping_add(ox) & m,
-                cell(hit.y).wrapping_add(oy) & m,
-            );
-            cells[u] = ((cy << HOLE_BITS) | cx) as u32;
-        }
     }
     first as usize..(last as usize).max(first as usize)
+}
+
+/// Each block's cell of the hole mask (as the bit index the holes pass reads): that of the
+/// hit of its first pixel, at column `blocks[i]`. A blob spans many pixels, so a look-up
+/// serves four; computed apart from the rest of the geometry, at a quarter of the columns.
+#[inline(always)]
+fn hole_cells<const SHAPED: bool>(f: &Frame, v: f32, blocks: &[f32], cells: &mut [u32]) {
+    let cells = &mut cells[..blocks.len()];
+    let (ox, oy) = f.hole_offset;
+    let m = HOLE_CELLS as i32 - 1;
+    let inv = 1.0 / HOLE_CELL as f32;
+    let cell = |x: f32| {
+        let c = max(min(x * inv, 1e6), -1e6);
+        // SAFETY: `c` is finite and within ±10⁶ (a NaN yields a bound): it fits an i32.
+        unsafe { c.to_int_unchecked::<i32>() }
+    };
+    for (c, &u) in cells.iter_mut().zip(blocks) {
+        let hit = f.hit_with::<SHAPED>(f.ray(u, v));
+        // Wrapping arithmetic and a shift: the mask keeps the result in range, and an
+        // overflow check (on in test builds) would keep this loop from vectorising.
+        let (cx, cy) = (
+            cell(hit.x).wrapping_add(ox) & m,
+            cell(hit.y).wrapping_add(oy) & m,
+        );
+        *c = ((cy << HOLE_BITS) | cx) as u32;
+    }
 }
 
 /// The row pass: geometry, error, dropout, quantisation and holes of the columns `span` of row
@@ -437,6 +453,7 @@ fn row(
     let row = Row {
         v: vf,
         cols,
+        blocks: &t.blocks[s0 / 4..],
         bits,
         corr,
         white,
@@ -453,20 +470,19 @@ fn row(
     let plate = row_kernel(f, &row, label, cells, zs, out);
     if let Some(mask) = t.holes {
         // Blobs of the plate surface that return no depth, fixed to the plate (the row
-        // loop gave each pixel its cell). A blob spans many pixels: a look-up serves four,
-        // at columns that are multiples of four (of the span, which starts at one), only
-        // where the row meets the plate.
+        // loop gave each block of four where the row meets the plate its cell; the span
+        // starts at a multiple of four).
         // Fixed sizes and chunks, so that the loop carries no bounds checks.
         let mask: &[u8; HOLE_CELLS * HOLE_CELLS / 8] = mask[..HOLE_CELLS * HOLE_CELLS / 8]
             .try_into()
             .expect("a hole mask");
         let run = (plate.start & !3)..plate.end;
-        let blocks = cells[run.clone()]
-            .chunks(4)
+        let blocks = cells[plate.start / 4..]
+            .iter()
             .zip(out[run.clone()].chunks_mut(4))
             .zip(label[run].chunks(4));
         for ((c, o), l) in blocks {
-            let c = c[0] as usize & (HOLE_CELLS * HOLE_CELLS - 1);
+            let c = *c as usize & (HOLE_CELLS * HOLE_CELLS - 1);
             if mask[c >> 3] >> (c & 7) & 1 != 0 {
                 for (o, &l) in o.iter_mut().zip(l) {
                     if l == PLATE {
@@ -710,6 +726,7 @@ impl Renderer {
         Renderer {
             rng,
             cols: Vec::new(),
+            blocks: Vec::new(),
             label: Vec::new(),
             scratch: vec![Scratch::default()],
             threads: 1,
@@ -809,11 +826,11 @@ impl Renderer {
             inv_cz: (1.0 / c.z) as f32,
             sigma_k: (profile.subpixel / (k.fx * BASELINE)) as f32,
             a: if self.field.is_some() && s.white < 1.0 {
-                (1.0 - s.white).max(0.0).sqrt() as f32
+                (1.0 - s.white).max(0.0).sqrt() as f32 * FIELD_UNIT
             } else {
                 0.0
             },
-            b: s.white.clamp(0.0, 1.0).sqrt() as f32,
+            b: s.white.clamp(0.0, 1.0).sqrt() as f32 * FIELD_UNIT,
             max: profile.max_range as f32,
             inv_scale: (1.0 / k.depth_scale) as f32,
             left_band: if s.occlusion { fb } else { 0.0 },
@@ -853,6 +870,7 @@ impl Renderer {
         self.label.resize(w * h, FLOOR);
         if self.cols.len() != w {
             self.cols = (0..w).map(|u| u as f32).collect();
+            self.blocks = (0..w.div_ceil(4)).map(|b| (4 * b) as f32).collect();
             self.no_field.resize(w, 0);
         }
         let threads = self.threads.clamp(1, h.max(1));
@@ -878,6 +896,7 @@ impl Renderer {
         self.spans(regions, w, h);
         let tables = Tables {
             cols: &self.cols,
+            blocks: &self.blocks,
             offsets: &self.offsets,
             normals: &self.normals,
             uniforms: &self.uniforms,
