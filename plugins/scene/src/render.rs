@@ -118,7 +118,7 @@ impl Tables<'_> {
             Some(g) => g[((f.field_y + v) & (FIELD_ROWS - 1)) * FIELD_WIDTH + f.field_x + u] as f32,
             None => 0.0,
         };
-        f.quantise(z, c, n, u as f32)
+        f.quantise(z, c, n, u as f32, true)
     }
 }
 
@@ -270,17 +270,23 @@ impl Frame {
     }
 
     /// The reported value for exact depth `z` with errors `c` (correlated) and `n` (white), in
-    /// steps of [`FIELD_UNIT`], at column `u`: 0 when out of range or in the image's left band.
+    /// steps of [`FIELD_UNIT`], at column `u`: 0 when dropped out (not `kept`), out of range or
+    /// in the image's left band.
     #[inline(always)]
-    fn quantise(&self, z: f32, c: f32, n: f32, u: f32) -> u16 {
+    fn quantise(&self, z: f32, c: f32, n: f32, u: f32, kept: bool) -> u16 {
         let zn = z + (self.a * c + self.b * n) * self.sigma_k * z * z;
-        let keep = (z > 0.0) & (zn > 0.0) & (zn <= self.max) & (u * zn >= self.left_band);
-        let q = max(min(zn * self.inv_scale + 0.5, 65535.0), 0.0);
-        // SAFETY: `min` and `max` never return NaN here (a NaN input yields the bound), so `q` is
-        // finite and within [0, 65535]: exactly representable in an i32. The unchecked
-        // conversion is what lets the row loop vectorise (the checked `as` does not).
-        let q = unsafe { q.to_int_unchecked::<i32>() } as u16;
-        if keep { q } else { 0 }
+        // An exact depth is never negative, and where it is 0 (the ray meets nothing) so is
+        // `zn`: `zn > 0` is all the test of `z` needed.
+        let keep = kept & (zn > 0.0) & (zn <= self.max) & (u * zn >= self.left_band);
+        let q = if keep {
+            min(zn * self.inv_scale + 0.5, 65535.0)
+        } else {
+            0.0
+        };
+        // SAFETY: a kept `zn` is positive and finite, so `q` is within [0, 65535]: exactly
+        // representable in an i32. The unchecked conversion is what lets the row loop
+        // vectorise (the checked `as` does not).
+        unsafe { q.to_int_unchecked::<i32>() as u16 }
     }
 }
 
@@ -336,8 +342,7 @@ fn row_kernel(
     for u in 0..w {
         let uf = cols[u];
         let kept = bits[u] as f32 >= c0 + uf * (c1 + uf * c2);
-        let q = f.quantise(zs[u], corr[u] as f32, white[u] as f32, uf);
-        out[u] = if kept { q } else { 0 };
+        out[u] = f.quantise(zs[u], corr[u] as f32, white[u] as f32, uf, kept);
     }
     plate
 }
@@ -371,16 +376,49 @@ fn geometry_row<const SHAPED: bool>(
 ) -> std::ops::Range<usize> {
     let w = cols.len();
     let (label, zs) = (&mut label[..w], &mut zs[..w]);
-    // The span as min and max reductions over the row, which vectorise with the rest.
-    let (mut first, mut last) = (w as u32, 0u32);
     for u in 0..w {
         let hit = f.hit_with::<SHAPED>(f.ray(cols[u], v));
         zs[u] = if hit.on { hit.plate } else { hit.floor };
         label[u] = hit.on as u8;
-        first = first.min(if hit.on { u as u32 } else { w as u32 });
-        last = last.max(if hit.on { u as u32 + 1 } else { 0 });
     }
-    first as usize..(last as usize).max(first as usize)
+    plate_run(label)
+}
+
+/// The span of a row's labels from its first plate pixel to its last (empty, at the end, when
+/// it has none). Found from both ends eight labels at a time: that costs less than keeping the
+/// span as the row loop goes, which would take registers the loop needs.
+#[inline(always)]
+fn plate_run(label: &[u8]) -> std::ops::Range<usize> {
+    let w = label.len();
+    let word = |c: &[u8]| u64::from_le_bytes(c.try_into().expect("eight labels"));
+    let head = label.chunks_exact(8);
+    let rest = head.remainder();
+    let first = head
+        .enumerate()
+        .find_map(|(i, c)| {
+            let x = word(c);
+            (x != 0).then(|| 8 * i + x.trailing_zeros() as usize / 8)
+        })
+        .or_else(|| {
+            rest.iter()
+                .position(|&l| l != FLOOR)
+                .map(|k| w - rest.len() + k)
+        });
+    let Some(first) = first else {
+        return w..w;
+    };
+    // From the end the chunks come first and the few labels left over are at the start.
+    let tail = label.rchunks_exact(8);
+    let rest = tail.remainder();
+    let last = tail
+        .enumerate()
+        .find_map(|(i, c)| {
+            let x = word(c);
+            (x != 0).then(|| w - 8 * i - x.leading_zeros() as usize / 8)
+        })
+        .or_else(|| rest.iter().rposition(|&l| l != FLOOR).map(|k| k + 1))
+        .unwrap_or(first + 1);
+    first..last
 }
 
 /// Each block's cell of the hole mask (as the bit index the holes pass reads): that of the
@@ -1020,7 +1058,30 @@ impl Renderer {
 
 #[cfg(test)]
 mod tests {
-    use super::bands;
+    use super::{bands, plate_run};
+
+    #[test]
+    fn the_plate_run_spans_the_first_plate_label_to_the_last() {
+        // Every run and gap within rows of every length about the eight a word holds, with
+        // labels off the run too (a row can have a floor pixel inside the plate).
+        for w in 0..27 {
+            for a in 0..=w {
+                for b in a..=w {
+                    let mut label = vec![0u8; w];
+                    label[a..b].fill(1);
+                    if b - a > 2 {
+                        label[a + 1] = 0;
+                    }
+                    let on: Vec<usize> = (0..w).filter(|&u| label[u] == 1).collect();
+                    let want = match (on.first(), on.last()) {
+                        (Some(&f), Some(&l)) => f..l + 1,
+                        _ => w..w,
+                    };
+                    assert_eq!(plate_run(&label), want, "{label:?}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn bands_share_the_pixels_to_render_not_the_rows() {
