@@ -8,7 +8,9 @@
 //! operations per pixel in a loop the compiler vectorises, streaming nothing but the output, a
 //! label byte and the field. The steps where the plate ends are then found by comparing whole
 //! rows, and only the few pixels about them are touched again (bleeding, occlusion, mixed
-//! pixels). Every buffer is reused: no allocation per frame once warm. The row pass can be split
+//! pixels). On a flat plate with sharp edges a row meets the plate in one run whose ends are
+//! found per row (`Frame::flat_run`): a pixel then needs only its depth, and the few pixels
+//! at the run's ends are cast one by one, so every frame is the one the full cast gives. Every buffer is reused: no allocation per frame once warm. The row pass can be split
 //! in bands ([`Renderer::with_threads`]), halved between the SDK's helper core and the caller's
 //! ([`planner_sdk::join`]: a band is not worth a thread's start, 40–60 µs here). A
 //! frame can be rendered in part, only where a localizer reads ([`Renderer::render_in`]), each
@@ -262,6 +264,82 @@ impl Frame {
         }
     }
 
+    /// The plate's run along row `v` between columns `u0` and `u1` of a flat plate with sharp
+    /// edges ([`FlatRun`]), or `None` where a boundary runs so nearly along the row that where
+    /// the rounding puts it is a matter of many pixels.
+    ///
+    /// A ray goes down and lands on the plate where five functions of its column are positive
+    /// ([`Frame::hit_with`]: the ray's fall, and each edge's side times the fall), each linear
+    /// along a row, so each one's sign changes once at most. Evaluated in f64 from the f32
+    /// constants the row pass uses, they differ from the row pass's f32 results by far less than
+    /// the tolerance allowed each: a place on the plate off by 100 µm, where f32 is off by a
+    /// micrometre or so at the distances a plate's edge can be seen at. A pixel further than
+    /// that from every boundary has the sign the f64 functions give it.
+    fn flat_run(&self, v: f32, u0: f32, u1: f32) -> Option<FlatRun> {
+        let (v, u0, u1) = (v as f64, u0 as f64, u1 as f64);
+        let c = |x: f32| x as f64;
+        let a: [f64; 3] = std::array::from_fn(|i| c(self.r0[i]) + v * c(self.rv[i]));
+        let b: [f64; 3] = self.ru.map(c);
+        let (cz, cx, cy) = (c(self.cz), c(self.c[0]), c(self.c[1]));
+        let (l, w) = (c(self.length), c(self.width));
+        // A coordinate on the plate is off by ε only where (side)·fall is off by ε·|fall|.
+        let fall = (a[2] + b[2] * u0).abs().max((a[2] + b[2] * u1).abs());
+        let eps = 1e-4 * fall;
+        // (p, q, tolerance): p + q·u > 0 for the ray to go down and land on the plate.
+        let lines = [
+            (-a[2] - 1e-6, -b[2], 1e-5),
+            (cz * a[0] - cx * a[2], cz * b[0] - cx * b[2], eps),
+            (
+                (cx - l) * a[2] - cz * a[0],
+                (cx - l) * b[2] - cz * b[0],
+                eps,
+            ),
+            (cz * a[1] - cy * a[2], cz * b[1] - cy * b[2], eps),
+            (
+                (cy - w) * a[2] - cz * a[1],
+                (cy - w) * b[2] - cz * b[1],
+                eps,
+            ),
+        ];
+        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        let mut run = FlatRun {
+            lo: 0.0,
+            hi: 0.0,
+            zones: [(0.0, 0.0); 5],
+            n: 0,
+        };
+        for (p, q, tol) in lines {
+            // The two ends of the row bound where the function can be within its tolerance.
+            let (e0, e1) = (p + q * u0, p + q * u1);
+            if e0.min(e1) > tol {
+                continue;
+            }
+            if e0.max(e1) < -tol {
+                lo = f64::INFINITY;
+                continue;
+            }
+            let at = -p / q;
+            // Two pixels more than the tolerance, for margin.
+            let half = tol / q.abs() + 2.0;
+            if half.is_nan() || half > 16.0 {
+                return None;
+            }
+            run.zones[run.n] = (at - half, at + half);
+            run.n += 1;
+            if q > 0.0 {
+                lo = lo.max(at);
+            } else {
+                hi = hi.min(at);
+            }
+        }
+        (run.lo, run.hi) = if lo <= hi {
+            (lo as f32, hi as f32)
+        } else {
+            (f32::INFINITY, f32::NEG_INFINITY)
+        };
+        Some(run)
+    }
+
     /// Cosine of the ray's incidence on the plate (the profile's dropout and reflections
     /// depend on it; asked a few times a row, not per pixel).
     fn cos_incidence(&self, d: [f32; 3]) -> f64 {
@@ -376,12 +454,60 @@ fn geometry_row<const SHAPED: bool>(
 ) -> std::ops::Range<usize> {
     let w = cols.len();
     let (label, zs) = (&mut label[..w], &mut zs[..w]);
+    let run = match (SHAPED, cols.first(), cols.last()) {
+        (false, Some(&a), Some(&b)) => f.flat_run(v, a, b),
+        _ => None,
+    };
+    let Some(run) = run else {
+        cast_row::<SHAPED>(f, v, cols, 0..w, label, zs);
+        return plate_run(label);
+    };
+    // A flat plate's top and the floor are the ray's depth to the plane of the top, and a
+    // multiple of it: where the run says which, that is all a pixel needs.
+    let (lo, hi) = (run.lo, run.hi);
+    let floor = 1.0 + f.d0 * f.inv_cz;
     for u in 0..w {
+        let uf = cols[u];
+        let d2 = f.r0[2] + uf * f.ru[2] + v * f.rv[2];
+        let zt = if d2 < -1e-6 { -f.cz / d2 } else { 0.0 };
+        let on = (uf >= lo) & (uf <= hi);
+        zs[u] = if on { zt } else { zt * floor };
+        label[u] = on as u8;
+    }
+    let first = cols[0] as f64;
+    for &(a, b) in &run.zones[..run.n] {
+        let a = (a - first).ceil().max(0.0) as usize;
+        let b = ((b - first).floor() + 1.0).clamp(0.0, w as f64) as usize;
+        cast_row::<false>(f, v, cols, a.min(b)..b, label, zs);
+    }
+    plate_run(label)
+}
+
+/// Pixels `range` of a row (columns `cols`) cast one by one: label and exact depth.
+#[inline(always)]
+fn cast_row<const SHAPED: bool>(
+    f: &Frame,
+    v: f32,
+    cols: &[f32],
+    range: Range<usize>,
+    label: &mut [u8],
+    zs: &mut [f32],
+) {
+    for u in range {
         let hit = f.hit_with::<SHAPED>(f.ray(cols[u], v));
         zs[u] = if hit.on { hit.plate } else { hit.floor };
         label[u] = hit.on as u8;
     }
-    plate_run(label)
+}
+
+/// Where a row of a flat plate with sharp edges meets the plate: every pixel between `lo` and
+/// `hi` and none outside, except in the `zones`, where a pixel is as near a boundary as the
+/// row pass's rounding could move it and has to be cast as the row pass casts it.
+struct FlatRun {
+    lo: f32,
+    hi: f32,
+    zones: [(f64, f64); 5],
+    n: usize,
 }
 
 /// The span of a row's labels from its first plate pixel to its last (empty, at the end, when
@@ -1058,7 +1184,66 @@ impl Renderer {
 
 #[cfg(test)]
 mod tests {
-    use super::{bands, plate_run};
+    use super::{Renderer, bands, cast_row, geometry_row, plate_run};
+    use crate::{Profile, Rng, Scene, Shot};
+    use planner_sdk::{CameraMount, Intrinsics, Pose2, math::Point3};
+
+    #[test]
+    fn a_flat_plate_s_rows_are_the_rows_cast_pixel_by_pixel() {
+        // Plates from a strip to a large one, seen from anywhere about them in any heading,
+        // from looking at the horizon to straight down: every row of the fast path is the row
+        // cast pixel by pixel, bit for bit, whole and in parts.
+        let mut rng = Rng::new(17);
+        let k = Intrinsics::D435_848X480;
+        let cols: Vec<f32> = (0..k.width).map(|u| u as f32).collect();
+        let n = k.width as usize;
+        let (mut fast, mut rows) = (0, 0);
+        for _ in 0..120 {
+            let scene = Scene::flat(rng.range(0.3, 12.0), rng.range(0.2, 3.0), 0.006);
+            let shot = Shot {
+                pose: Pose2 {
+                    x: rng.range(-0.5, scene.length + 0.5),
+                    y: rng.range(-0.5, scene.width + 0.5),
+                    heading: rng.range(-3.2, 3.2),
+                },
+                mount: CameraMount {
+                    position: Point3::new(rng.range(-0.2, 0.2), 0.0, rng.range(0.05, 1.2)),
+                    yaw: rng.range(-0.4, 0.4),
+                    pitch: rng.range(-0.1, 1.6),
+                    roll: rng.range(-0.2, 0.2),
+                },
+                intrinsics: k,
+            };
+            let f = Renderer::new(1).frame(&scene, &shot, &Profile::EXACT);
+            for v in 0..k.height {
+                let v = v as f32;
+                let start = 4 * (rng.next_u64() % 200) as usize;
+                let end = start + (rng.next_u64() % (n - start) as u64) as usize;
+                for span in [0..n, start..end] {
+                    let cols = &cols[span.clone()];
+                    let m = cols.len();
+                    let (mut la, mut za) = (vec![7u8; m], vec![-1f32; m]);
+                    let (mut lb, mut zb) = (vec![7u8; m], vec![-1f32; m]);
+                    let run = geometry_row::<false>(&f, v, cols, &mut la, &mut za);
+                    cast_row::<false>(&f, v, cols, 0..m, &mut lb, &mut zb);
+                    let same = |u: usize| la[u] == lb[u] && za[u].to_bits() == zb[u].to_bits();
+                    if let Some(u) = (0..m).find(|&u| !same(u)) {
+                        panic!(
+                            "row {v}, columns {span:?}: pixel {u} is {} at {}, cast {} at {}",
+                            la[u], za[u], lb[u], zb[u]
+                        );
+                    }
+                    assert_eq!(run, plate_run(&lb));
+                    if let (Some(&a), Some(&b)) = (cols.first(), cols.last()) {
+                        fast += usize::from(f.flat_run(v, a, b).is_some());
+                        rows += 1;
+                    }
+                }
+            }
+        }
+        // The fast path is the rule, and the test saw it.
+        assert!(fast as f64 > 0.95 * rows as f64, "{fast} of {rows}");
+    }
 
     #[test]
     fn the_plate_run_spans_the_first_plate_label_to_the_last() {
