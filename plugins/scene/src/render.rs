@@ -640,20 +640,25 @@ fn row(
         let mask: &[u8; HOLE_CELLS * HOLE_CELLS / 8] = mask[..HOLE_CELLS * HOLE_CELLS / 8]
             .try_into()
             .expect("a hole mask");
-        let run = (plate.start & !3)..plate.end;
-        let blocks = cells[plate.start / 4..]
-            .iter()
-            .zip(out[run.clone()].chunks_mut(4))
-            .zip(label[run].chunks(4));
-        for ((c, o), l) in blocks {
-            let c = *c as usize & (HOLE_CELLS * HOLE_CELLS - 1);
+        let first = plate.start / 4;
+        for (b, &c) in cells[first..plate.end.div_ceil(4)].iter().enumerate() {
+            let c = c as usize & (HOLE_CELLS * HOLE_CELLS - 1);
             if mask[c >> 3] >> (c & 7) & 1 != 0 {
-                for (o, &l) in o.iter_mut().zip(l) {
-                    if l == PLATE {
-                        *o = 0;
-                    }
-                }
+                let u = 4 * (first + b);
+                in_hole(&mut out[u..plate.end.min(u + 4)], &label[u..]);
             }
+        }
+    }
+}
+
+/// A block in a hole: its plate pixels have no depth. Out of the loop over the blocks, which
+/// is then the look-up alone: a block is in a hole twice in a thousand.
+#[cold]
+#[inline(never)]
+fn in_hole(out: &mut [u16], label: &[u8]) {
+    for (o, &l) in out.iter_mut().zip(label) {
+        if l == PLATE {
+            *o = 0;
         }
     }
 }
