@@ -393,17 +393,18 @@ fn row_kernel(
     cells: &mut [u32],
     zs: &mut [f32],
     out: &mut [u16],
-) -> std::ops::Range<usize> {
+) -> Pass {
     let w = r.cols.len();
     let (cols, bits, corr, white) = (&r.cols[..w], &r.bits[..w], &r.corr[..w], &r.white[..w]);
     let (label, cells, zs) = (&mut label[..w], &mut cells[..w], &mut zs[..w]);
     let out = &mut out[..w];
     let shaped = f.radius > 0.0 || f.q != 0.0;
-    let plate = if shaped {
+    let pass = if shaped {
         geometry_row::<true>(f, r.v, cols, label, zs)
     } else {
         geometry_row::<false>(f, r.v, cols, label, zs)
     };
+    let plate = pass.plate.clone();
     if f.holes {
         // Only the blocks where the row meets the plate are looked up.
         let blocks = plate.start / 4..plate.end.div_ceil(4);
@@ -422,7 +423,7 @@ fn row_kernel(
         let kept = bits[u] as f32 >= c0 + uf * (c1 + uf * c2);
         out[u] = f.quantise(zs[u], corr[u] as f32, white[u] as f32, uf, kept);
     }
-    plate
+    pass
 }
 
 /// [`row_kernel`] for CPUs with AVX2.
@@ -438,7 +439,7 @@ unsafe fn row_avx2(
     cells: &mut [u32],
     zs: &mut [f32],
     out: &mut [u16],
-) -> std::ops::Range<usize> {
+) -> Pass {
     row_kernel(f, r, label, cells, zs, out)
 }
 
@@ -451,7 +452,7 @@ fn geometry_row<const SHAPED: bool>(
     cols: &[f32],
     label: &mut [u8],
     zs: &mut [f32],
-) -> std::ops::Range<usize> {
+) -> Pass {
     let w = cols.len();
     let (label, zs) = (&mut label[..w], &mut zs[..w]);
     let run = match (SHAPED, cols.first(), cols.last()) {
@@ -460,7 +461,13 @@ fn geometry_row<const SHAPED: bool>(
     };
     let Some(run) = run else {
         cast_row::<SHAPED>(f, v, cols, 0..w, label, zs);
-        return plate_run(label);
+        let plate = plate_run(label);
+        // Every change is between the run's ends, or at them.
+        let mut changes = Changes::default();
+        if !plate.is_empty() {
+            changes.add(plate.start.saturating_sub(1), plate.end);
+        }
+        return Pass { plate, changes };
     };
     // A flat plate's top and the floor are the ray's depth to the plane of the top, and a
     // multiple of it: where the run says which, that is all a pixel needs.
@@ -475,12 +482,73 @@ fn geometry_row<const SHAPED: bool>(
         label[u] = on as u8;
     }
     let first = cols[0] as f64;
+    // Beside a pixel cast alone, the labels are the run's, which change only about its ends:
+    // within a zone, or from a zone's pixel to the next.
+    let mut changes = Changes::default();
     for &(a, b) in &run.zones[..run.n] {
         let a = (a - first).ceil().max(0.0) as usize;
         let b = ((b - first).floor() + 1.0).clamp(0.0, w as f64) as usize;
         cast_row::<false>(f, v, cols, a.min(b)..b, label, zs);
+        if a < b {
+            changes.add(a.saturating_sub(1), b);
+        }
     }
-    plate_run(label)
+    Pass {
+        plate: plate_run(label),
+        changes,
+    }
+}
+
+/// What a row pass tells the passes after it.
+struct Pass {
+    /// The row's run of plate pixels.
+    plate: std::ops::Range<usize>,
+    /// Where its labels can change.
+    changes: Changes,
+}
+
+/// Where along a row its labels can change from one pixel to the next: `label[j] !=
+/// label[j + 1]` only for `j` in these ranges, kept ascending and apart.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Changes {
+    at: [(usize, usize); 6],
+    n: usize,
+}
+
+impl Changes {
+    /// Adds `a..b` (room for a row's five boundaries and its whole run).
+    fn add(&mut self, a: usize, b: usize) {
+        assert!(
+            self.n < self.at.len(),
+            "more ranges of changes than a row has"
+        );
+        self.at[self.n] = (a, b);
+        self.n += 1;
+        let at = &mut self.at[..self.n];
+        at.sort_unstable();
+        let mut k = 0;
+        for i in 1..at.len() {
+            if at[i].0 <= at[k].1 {
+                at[k].1 = at[k].1.max(at[i].1);
+            } else {
+                k += 1;
+                at[k] = at[i];
+            }
+        }
+        self.n = k + 1;
+    }
+
+    fn ranges(&self) -> &[(usize, usize)] {
+        &self.at[..self.n]
+    }
+
+    /// The same ranges `by` columns on.
+    fn shifted(mut self, by: usize) -> Changes {
+        for r in &mut self.at[..self.n] {
+            *r = (r.0 + by, r.1 + by);
+        }
+        self
+    }
 }
 
 /// Pixels `range` of a row (columns `cols`) cast one by one: label and exact depth.
@@ -574,7 +642,8 @@ fn hole_cells<const SHAPED: bool>(f: &Frame, v: f32, blocks: &[f32], cells: &mut
 }
 
 /// The row pass: geometry, error, dropout, quantisation and holes of the columns `span` of row
-/// `v` into `out` and `label` (that row's, whole). `span` starts at a multiple of four.
+/// `v` into `out` and `label` (that row's, whole). `span` starts at a multiple of four. Returns
+/// where the row's labels can change.
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
 fn row(
@@ -586,7 +655,7 @@ fn row(
     out: &mut [u16],
     label: &mut [u8],
     scratch: &mut Scratch,
-) {
+) -> Changes {
     let w = t.cols.len();
     let (s0, n) = (span.start, span.len());
     let (on, ou) = t.offsets[v];
@@ -624,14 +693,15 @@ fn row(
         dropout,
     };
     #[cfg(target_arch = "x86_64")]
-    let plate = if std::arch::is_x86_feature_detected!("avx2") {
+    let pass = if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has just been found to have AVX2.
         unsafe { row_avx2(f, &row, label, cells, zs, out) }
     } else {
         row_kernel(f, &row, label, cells, zs, out)
     };
     #[cfg(not(target_arch = "x86_64"))]
-    let plate = row_kernel(f, &row, label, cells, zs, out);
+    let pass = row_kernel(f, &row, label, cells, zs, out);
+    let plate = pass.plate;
     if let Some(mask) = t.holes {
         // Blobs of the plate surface that return no depth, fixed to the plate (the row
         // loop gave each block of four where the row meets the plate its cell; the span
@@ -649,6 +719,7 @@ fn row(
             }
         }
     }
+    pass.changes.shifted(s0)
 }
 
 /// A block in a hole: its plate pixels have no depth. Out of the loop over the blocks, which
@@ -685,15 +756,17 @@ fn specular_row(
     }
 }
 
-/// Along row `v` (its `out` and `label`, rendered over `span`): where the plate ends, bleed it
-/// outward by the fattening (or, on the side the right imager cannot see, leave a band with no
-/// depth), and mixed pixels.
+/// Along row `v` (its `out` and `label`, rendered over `span`, its labels changing only within
+/// `changes`): where the plate ends, bleed it outward by the fattening (or, on the side the
+/// right imager cannot see, leave a band with no depth), and mixed pixels.
+#[allow(clippy::too_many_arguments)]
 fn steps_along_row(
     t: &Tables<'_>,
     f: &Frame,
     p: &Profile,
     v: usize,
     span: Range<usize>,
+    changes: &Changes,
     out: &mut [u16],
     label: &mut [u8],
 ) {
@@ -705,18 +778,20 @@ fn steps_along_row(
     let (s0, s1) = (span.start, span.end);
     let mut found: [(usize, bool); 16] = [(0, false); 16];
     let mut n = 0;
-    let mut u = s0;
-    while u + 1 < s1 && n < found.len() {
-        let end = (u + 32).min(s1 - 1);
-        if differ(&label[u..end], &label[u + 1..end + 1]) {
-            for j in u..end {
-                if label[j] != label[j + 1] && n < found.len() {
-                    found[n] = (j, label[j] == PLATE);
-                    n += 1;
+    for &(a, b) in changes.ranges() {
+        let (mut u, b) = (a.max(s0), b.min(s1.saturating_sub(1)));
+        while u < b && n < found.len() {
+            let end = (u + 32).min(b);
+            if differ(&label[u..end], &label[u + 1..end + 1]) {
+                for j in u..end {
+                    if label[j] != label[j + 1] && n < found.len() {
+                        found[n] = (j, label[j] == PLATE);
+                        n += 1;
+                    }
                 }
             }
+            u = end;
         }
-        u = end;
     }
     let reach = t.reach_rows[v];
     let vf = v as f32;
@@ -1089,11 +1164,11 @@ impl Renderer {
                 let (v, (a, b)) = (first + j, spans[first + j]);
                 if a < b {
                     let span = a as usize..b as usize;
-                    row(t, f_ref, profile, v, span.clone(), o, l, scratch);
+                    let changes = row(t, f_ref, profile, v, span.clone(), o, l, scratch);
                     if profile.specular > 0.0 {
                         specular_row(t, f_ref, profile, v, span.clone(), o);
                     }
-                    steps_along_row(t, f_ref, profile, v, span, o, l);
+                    steps_along_row(t, f_ref, profile, v, span, &changes, o, l);
                 }
             }
             // The steps between this band's rows, now that they are done.
@@ -1189,7 +1264,7 @@ impl Renderer {
 
 #[cfg(test)]
 mod tests {
-    use super::{Renderer, bands, cast_row, geometry_row, plate_run};
+    use super::{Changes, Renderer, bands, cast_row, geometry_row, plate_run};
     use crate::{Profile, Rng, Scene, Shot};
     use planner_sdk::{CameraMount, Intrinsics, Pose2, math::Point3};
 
@@ -1229,7 +1304,7 @@ mod tests {
                     let m = cols.len();
                     let (mut la, mut za) = (vec![7u8; m], vec![-1f32; m]);
                     let (mut lb, mut zb) = (vec![7u8; m], vec![-1f32; m]);
-                    let run = geometry_row::<false>(&f, v, cols, &mut la, &mut za);
+                    let pass = geometry_row::<false>(&f, v, cols, &mut la, &mut za);
                     cast_row::<false>(&f, v, cols, 0..m, &mut lb, &mut zb);
                     let same = |u: usize| la[u] == lb[u] && za[u].to_bits() == zb[u].to_bits();
                     if let Some(u) = (0..m).find(|&u| !same(u)) {
@@ -1238,7 +1313,18 @@ mod tests {
                             la[u], za[u], lb[u], zb[u]
                         );
                     }
-                    assert_eq!(run, plate_run(&lb));
+                    assert_eq!(pass.plate, plate_run(&lb));
+                    // Every change of label is where the pass says changes can be.
+                    for j in (0..m.saturating_sub(1)).filter(|&j| lb[j] != lb[j + 1]) {
+                        assert!(
+                            pass.changes
+                                .ranges()
+                                .iter()
+                                .any(|r| (r.0..r.1).contains(&j)),
+                            "row {v}, columns {span:?}: a change at {j} outside {:?}",
+                            pass.changes
+                        );
+                    }
                     if let (Some(&a), Some(&b)) = (cols.first(), cols.last()) {
                         fast += usize::from(f.flat_run(v, a, b).is_some());
                         rows += 1;
@@ -1248,6 +1334,16 @@ mod tests {
         }
         // The fast path is the rule, and the test saw it.
         assert!(fast as f64 > 0.95 * rows as f64, "{fast} of {rows}");
+    }
+
+    #[test]
+    fn ranges_of_changes_stay_ascending_and_apart() {
+        let mut c = Changes::default();
+        for (a, b) in [(40, 45), (3, 8), (44, 50), (8, 9), (60, 61), (0, 1)] {
+            c.add(a, b);
+        }
+        assert_eq!(c.ranges(), [(0, 1), (3, 9), (40, 50), (60, 61)]);
+        assert_eq!(c.shifted(4).ranges(), [(4, 5), (7, 13), (44, 54), (64, 65)]);
     }
 
     #[test]
