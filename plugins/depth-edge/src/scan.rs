@@ -49,16 +49,8 @@ impl Lines {
     where
         F: Fn(&Start, &mut Seen, &mut Vec<(u32, f64)>) -> Option<(f64, f64)> + Sync,
     {
-        let total: usize = self.lines.iter().map(|l| l.2).sum();
-        let mut done = 0;
-        let split = self
-            .lines
-            .iter()
-            .position(|l| {
-                done += l.2;
-                2 * done >= total
-            })
-            .map_or(self.lines.len(), |i| i + 1);
+        let pixels = self.lines.iter().map(|l| l.2 as u64);
+        let split = planner_sdk::join::cuts(pixels, 2).next().unwrap_or(0);
         let (first, rest) = self.lines.split_at(split);
         let [b0, b1] = &mut self.bufs;
         let second = &mut self.second;

@@ -911,16 +911,8 @@ fn bleed_down_columns(
 /// pixels of `spans` to render: ascending, none empty unless there are fewer rows than bands.
 fn bands(spans: &[(u32, u32)], n: usize, ends: &mut Vec<usize>) {
     ends.clear();
-    let total: u64 = spans.iter().map(|&(a, b)| b.saturating_sub(a) as u64).sum();
-    let mut done = 0u64;
-    for (v, &(a, b)) in spans.iter().enumerate() {
-        done += b.saturating_sub(a) as u64;
-        // Band i ends at the first row past its share; the last takes the rest.
-        if ends.len() + 1 < n && done * n as u64 >= total * (ends.len() as u64 + 1) {
-            ends.push(v + 1);
-        }
-    }
-    ends.push(spans.len());
+    let pixels = spans.iter().map(|&(a, b)| b.saturating_sub(a) as u64);
+    ends.extend(planner_sdk::join::cuts(pixels, n));
 }
 
 /// Renders the bands ending at `ends` (the first starting at row `first`) into `out` and

@@ -215,9 +215,47 @@ impl Helper {
     }
 }
 
+/// Where each of `n` parts of a list ends when it is cut into parts of about as much work: the
+/// end of part `i` is the first index at which the running sum of `weights` reaches `i + 1`
+/// shares of the total; the last part ends at the list's end. Ascending; fewer than `n` ends
+/// when the list is shorter. For splitting rows or lines by the pixels they hold, so that two
+/// halves of a [`join`] end together.
+pub fn cuts<I>(weights: I, n: usize) -> impl Iterator<Item = usize>
+where
+    I: Iterator<Item = u64> + Clone,
+{
+    let (total, len) = weights
+        .clone()
+        .fold((0u64, 0usize), |(t, l), w| (t + w, l + 1));
+    let (mut made, mut done) = (0u64, 0u64);
+    let n = n as u64;
+    weights
+        .enumerate()
+        .filter_map(move |(i, w)| {
+            done += w;
+            (made + 1 < n && done * n >= total * (made + 1)).then(|| {
+                made += 1;
+                i + 1
+            })
+        })
+        .chain(std::iter::once(len))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cuts_share_the_weights_not_the_items() {
+        let cut = |w: &[u64], n| cuts(w.iter().copied(), n).collect::<Vec<_>>();
+        // Half the weight in the last item: the first half ends before it.
+        assert_eq!(cut(&[1, 1, 1, 1, 4], 2), [4, 5]);
+        assert_eq!(cut(&[0, 0, 6, 6, 6], 3), [3, 4, 5]);
+        // One part, no weight, nothing to cut: still an end at the end.
+        assert_eq!(cut(&[3, 3], 1), [2]);
+        assert_eq!(cut(&[0, 0, 0], 2), [1, 3]);
+        assert_eq!(cut(&[], 2), [0]);
+    }
 
     fn sum(v: &[u64]) -> u64 {
         v.iter().fold(0, |s: u64, x| {
