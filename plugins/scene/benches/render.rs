@@ -1,6 +1,7 @@
 //! One 848×480 depth frame of the paper's static placement, per profile family: the cost a
 //! simulated run pays ten times a second of mission time (one core; and the calibrated profile
-//! on two threads, as the simulator renders); and the regions the robust localizer asks for.
+//! on two threads, as the simulator renders); the regions the robust localizer asks for; and a
+//! plate with rounded edges and a bow.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use planner_scene::{Renderer, paper_plate, placements, profile, reference_mount};
@@ -102,5 +103,29 @@ fn render_regions(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, render, render_regions);
+/// The calibrated profile on a plate with an as-rolled edge (3 mm radius) and a 4 mm bow: every
+/// pixel cast on its own, where a flat plate's rows are cast from the run where they meet it.
+fn render_shaped(c: &mut Criterion) {
+    let (mut scene, shots) = paper_shots();
+    scene.edge_radius = 0.003;
+    scene.bow = 0.004;
+    let p = profile::by_name("steel-240lux").expect("known profile");
+    let mut r = Renderer::new(3);
+    let mut out = Vec::new();
+    let mut i = 0;
+    c.bench_function(
+        "render 848x480 steel-240lux, rounded and bowed plate",
+        |b| {
+            b.iter(|| {
+                let mut shot = shots[i % shots.len()].shot;
+                shot.mount = reference_mount();
+                r.render(&scene, &shot, &p, &mut out);
+                i += 1;
+                black_box(&out);
+            })
+        },
+    );
+}
+
+criterion_group!(benches, render, render_regions, render_shaped);
 criterion_main!(benches);

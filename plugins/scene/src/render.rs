@@ -8,9 +8,11 @@
 //! operations per pixel in a loop the compiler vectorises, streaming nothing but the output, a
 //! label byte and the field. The steps where the plate ends are then found by comparing whole
 //! rows, and only the few pixels about them are touched again (bleeding, occlusion, mixed
-//! pixels). On a flat plate with sharp edges a row meets the plate in one run whose ends are
-//! found per row (`Frame::flat_run`): a pixel then needs only its depth, and the few pixels
-//! at the run's ends are cast one by one, so every frame is the one the full cast gives. Every buffer is reused: no allocation per frame once warm. The row pass can be split
+//! pixels). A row meets the plate in one run whose ends are found per row in f64, with a
+//! tolerance for f32's rounding, the bow and the edges' rounding (`Frame::row_run`): a pixel
+//! then needs only its depth, and the few pixels near the run's ends are cast in full, so every
+//! frame is the one the full cast gives. Every buffer is reused: no allocation per frame once
+//! warm. The row pass can be split
 //! in bands ([`Renderer::with_threads`]), halved between the SDK's helper core and the caller's
 //! ([`planner_sdk::join`]: a band is not worth a thread's start, 40–60 µs here). A
 //! frame can be rendered in part, only where a localizer reads ([`Renderer::render_in`]), each
@@ -264,27 +266,47 @@ impl Frame {
         }
     }
 
-    /// The plate's run along row `v` between columns `u0` and `u1` of a flat plate with sharp
-    /// edges ([`FlatRun`]), or `None` where a boundary runs so nearly along the row that where
-    /// the rounding puts it is a matter of many pixels.
+    /// The plate's run along row `v` between columns `u0` and `u1` ([`RowRun`]), or `None`
+    /// where the pixels to cast alone would be more than half the row: where a boundary runs so
+    /// nearly along the row that the rounding could move it by many pixels (or, `SHAPED`, the
+    /// bow could).
     ///
-    /// A ray goes down and lands on the plate where five functions of its column are positive
-    /// ([`Frame::hit_with`]: the ray's fall, and each edge's side times the fall), each linear
-    /// along a row, so each one's sign changes once at most. Evaluated in f64 from the f32
-    /// constants the row pass uses, they differ from the row pass's f32 results by far less than
-    /// the tolerance allowed each: a place on the plate off by 100 µm, where f32 is off by a
-    /// micrometre or so at the distances a plate's edge can be seen at. A pixel further than
-    /// that from every boundary has the sign the f64 functions give it.
-    fn flat_run(&self, v: f32, u0: f32, u1: f32) -> Option<FlatRun> {
+    /// A ray goes down and meets the plane of the plate's top within the plate where five
+    /// functions of its column are positive ([`Frame::hit_with`]: the ray's fall, and each
+    /// edge's side times the fall), each linear along a row, so each one's sign changes once at
+    /// most. Evaluated in f64 from the f32 constants the row pass uses, they differ from the row
+    /// pass's f32 results by far less than the tolerance allowed each: a place on the plate off
+    /// by 100 µm, where f32 is off by a micrometre or so at the distances a plate's edge can be
+    /// seen at. A pixel further than that from every boundary has the sign the f64 functions
+    /// give it. A bowed plate is met further along the ray than its plane (by the share of the
+    /// camera's height the bow falls) and a rounded edge falls within its radius of the edge:
+    /// both widen the tolerance, by a bound of the bow's shift along the row and the radius.
+    fn row_run<const SHAPED: bool>(&self, v: f32, u0: f32, u1: f32) -> Option<RowRun> {
         let (v, u0, u1) = (v as f64, u0 as f64, u1 as f64);
         let c = |x: f32| x as f64;
         let a: [f64; 3] = std::array::from_fn(|i| c(self.r0[i]) + v * c(self.rv[i]));
         let b: [f64; 3] = self.ru.map(c);
         let (cz, cx, cy) = (c(self.cz), c(self.c[0]), c(self.c[1]));
         let (l, w) = (c(self.length), c(self.width));
+        let shape = if SHAPED {
+            // The hits on the plane at the row's ends: between them the distance from the
+            // camera and (X − X₀)² are convex along the row's line, so at most their values
+            // at the ends; the bow moves a hit by distance · bow / height.
+            let at = |u: f64| {
+                let d2 = a[2] + b[2] * u;
+                let z = -cz / d2;
+                let (x, y) = (cx + (a[0] + b[0] * u) * z, cy + (a[1] + b[1] * u) * z);
+                (d2 < -1e-6).then_some(((x - cx).hypot(y - cy), (x - c(self.x0)).powi(2)))
+            };
+            let ((r0, x0), (r1, x1)) = (at(u0)?, at(u1)?);
+            let shift = r0.max(r1) * c(self.q).abs() * x0.max(x1) / cz;
+            c(self.radius) + 1.5 * shift
+        } else {
+            0.0
+        };
         // A coordinate on the plate is off by ε only where (side)·fall is off by ε·|fall|.
         let fall = (a[2] + b[2] * u0).abs().max((a[2] + b[2] * u1).abs());
-        let eps = 1e-4 * fall;
+        let eps = (1e-4 + shape) * fall;
         // (p, q, tolerance): p + q·u > 0 for the ray to go down and land on the plate.
         let lines = [
             (-a[2] - 1e-6, -b[2], 1e-5),
@@ -301,8 +323,8 @@ impl Frame {
                 eps,
             ),
         ];
-        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
-        let mut run = FlatRun {
+        let (mut lo, mut hi, mut cast) = (f64::NEG_INFINITY, f64::INFINITY, 0.0);
+        let mut run = RowRun {
             lo: 0.0,
             hi: 0.0,
             zones: [(0.0, 0.0); 5],
@@ -321,7 +343,12 @@ impl Frame {
             let at = -p / q;
             // Two pixels more than the tolerance, for margin.
             let half = tol / q.abs() + 2.0;
-            if half.is_nan() || half > 16.0 {
+            if half.is_nan() {
+                return None;
+            }
+            // Pixels to cast alone, of the row's: past half of it, casting all is cheaper.
+            cast += (at + half).min(u1) - (at - half).max(u0);
+            if cast > 0.5 * (u1 - u0) + 8.0 {
                 return None;
             }
             run.zones[run.n] = (at - half, at + half);
@@ -455,8 +482,8 @@ fn geometry_row<const SHAPED: bool>(
 ) -> Pass {
     let w = cols.len();
     let (label, zs) = (&mut label[..w], &mut zs[..w]);
-    let run = match (SHAPED, cols.first(), cols.last()) {
-        (false, Some(&a), Some(&b)) => f.flat_run(v, a, b),
+    let run = match (cols.first(), cols.last()) {
+        (Some(&a), Some(&b)) => f.row_run::<SHAPED>(v, a, b),
         _ => None,
     };
     let Some(run) = run else {
@@ -469,16 +496,28 @@ fn geometry_row<const SHAPED: bool>(
         }
         return Pass { plate, changes };
     };
-    // A flat plate's top and the floor are the ray's depth to the plane of the top, and a
-    // multiple of it: where the run says which, that is all a pixel needs.
+    // Where the run says whether a pixel is on the plate, that is all its depth needs: on a
+    // flat plate the depth to the plane of the top or a multiple of it; on a bowed one that
+    // with the bow below the point, the rounding being out of the run.
     let (lo, hi) = (run.lo, run.hi);
     let floor = 1.0 + f.d0 * f.inv_cz;
     for u in 0..w {
         let uf = cols[u];
-        let d2 = f.r0[2] + uf * f.ru[2] + v * f.rv[2];
-        let zt = if d2 < -1e-6 { -f.cz / d2 } else { 0.0 };
         let on = (uf >= lo) & (uf <= hi);
-        zs[u] = if on { zt } else { zt * floor };
+        zs[u] = if SHAPED {
+            let d = f.ray(uf, v);
+            let zt = if d[2] < -1e-6 { -f.cz / d[2] } else { 0.0 };
+            let dx = (f.c[0] + d[0] * zt) - f.x0;
+            if on {
+                zt * (1.0 + f.q * dx * dx * f.inv_cz)
+            } else {
+                zt * (1.0 + (f.d0 + f.d1 * dx) * f.inv_cz)
+            }
+        } else {
+            let d2 = f.r0[2] + uf * f.ru[2] + v * f.rv[2];
+            let zt = if d2 < -1e-6 { -f.cz / d2 } else { 0.0 };
+            if on { zt } else { zt * floor }
+        };
         label[u] = on as u8;
     }
     let first = cols[0] as f64;
@@ -488,7 +527,7 @@ fn geometry_row<const SHAPED: bool>(
     for &(a, b) in &run.zones[..run.n] {
         let a = (a - first).ceil().max(0.0) as usize;
         let b = ((b - first).floor() + 1.0).clamp(0.0, w as f64) as usize;
-        cast_row::<false>(f, v, cols, a.min(b)..b, label, zs);
+        cast_row::<SHAPED>(f, v, cols, a.min(b)..b, label, zs);
         if a < b {
             changes.add(a.saturating_sub(1), b);
         }
@@ -571,7 +610,7 @@ fn cast_row<const SHAPED: bool>(
 /// Where a row of a flat plate with sharp edges meets the plate: every pixel between `lo` and
 /// `hi` and none outside, except in the `zones`, where a pixel is as near a boundary as the
 /// row pass's rounding could move it and has to be cast as the row pass casts it.
-struct FlatRun {
+struct RowRun {
     lo: f32,
     hi: f32,
     zones: [(f64, f64); 5],
@@ -1261,17 +1300,26 @@ mod tests {
     use planner_sdk::{CameraMount, Intrinsics, Pose2, math::Point3};
 
     #[test]
-    fn a_flat_plate_s_rows_are_the_rows_cast_pixel_by_pixel() {
-        // Plates from a strip to a large one, seen from anywhere about them in any heading,
-        // from looking at the horizon to straight down: every row of the fast path is the row
-        // cast pixel by pixel, bit for bit, whole and in parts.
+    fn a_plate_s_rows_cast_from_its_run_are_the_rows_cast_pixel_by_pixel() {
+        // Plates from a strip to a large one, flat, rounded, bowed up or sagging, seen from
+        // anywhere about them in any heading, from looking at the horizon to straight down:
+        // every row of the fast path is the row cast pixel by pixel, bit for bit, whole and in
+        // parts, and every change of label lies where the pass says changes can be.
         let mut rng = Rng::new(17);
         let k = Intrinsics::D435_848X480;
         let cols: Vec<f32> = (0..k.width).map(|u| u as f32).collect();
         let n = k.width as usize;
-        let (mut fast, mut rows) = (0, 0);
-        for _ in 0..120 {
-            let scene = Scene::flat(rng.range(0.3, 12.0), rng.range(0.2, 3.0), 0.006);
+        // Rows cast from their run, and rows, per shape (flat, rounded, bowed, both).
+        let mut fast = [(0, 0); 4];
+        for i in 0..160 {
+            let shape = i % 4;
+            let mut scene = Scene::flat(rng.range(0.3, 12.0), rng.range(0.2, 3.0), 0.006);
+            if shape & 1 == 1 {
+                scene.edge_radius = rng.range(0.0005, 0.006);
+            }
+            if shape & 2 == 2 {
+                scene.bow = rng.range(-0.012, 0.012);
+            }
             let shot = Shot {
                 pose: Pose2 {
                     x: rng.range(-0.5, scene.length + 0.5),
@@ -1287,6 +1335,7 @@ mod tests {
                 intrinsics: k,
             };
             let f = Renderer::new(1).frame(&scene, &shot, &Profile::EXACT);
+            let shaped = shape != 0;
             for v in 0..k.height {
                 let v = v as f32;
                 let start = 4 * (rng.next_u64() % 200) as usize;
@@ -1296,17 +1345,22 @@ mod tests {
                     let m = cols.len();
                     let (mut la, mut za) = (vec![7u8; m], vec![-1f32; m]);
                     let (mut lb, mut zb) = (vec![7u8; m], vec![-1f32; m]);
-                    let pass = geometry_row::<false>(&f, v, cols, &mut la, &mut za);
-                    cast_row::<false>(&f, v, cols, 0..m, &mut lb, &mut zb);
+                    let pass = if shaped {
+                        cast_row::<true>(&f, v, cols, 0..m, &mut lb, &mut zb);
+                        geometry_row::<true>(&f, v, cols, &mut la, &mut za)
+                    } else {
+                        cast_row::<false>(&f, v, cols, 0..m, &mut lb, &mut zb);
+                        geometry_row::<false>(&f, v, cols, &mut la, &mut za)
+                    };
                     let same = |u: usize| la[u] == lb[u] && za[u].to_bits() == zb[u].to_bits();
                     if let Some(u) = (0..m).find(|&u| !same(u)) {
                         panic!(
-                            "row {v}, columns {span:?}: pixel {u} is {} at {}, cast {} at {}",
+                            "shape {shape}, row {v}, columns {span:?}: pixel {u} is {} at {}, \
+                             cast {} at {}",
                             la[u], za[u], lb[u], zb[u]
                         );
                     }
                     assert_eq!(pass.plate, plate_run(&lb));
-                    // Every change of label is where the pass says changes can be.
                     for j in (0..m.saturating_sub(1)).filter(|&j| lb[j] != lb[j + 1]) {
                         assert!(
                             pass.changes
@@ -1318,14 +1372,22 @@ mod tests {
                         );
                     }
                     if let (Some(&a), Some(&b)) = (cols.first(), cols.last()) {
-                        fast += usize::from(f.flat_run(v, a, b).is_some());
-                        rows += 1;
+                        let run = if shaped {
+                            f.row_run::<true>(v, a, b)
+                        } else {
+                            f.row_run::<false>(v, a, b)
+                        };
+                        fast[shape].0 += usize::from(run.is_some());
+                        fast[shape].1 += 1;
                     }
                 }
             }
         }
-        // The fast path is the rule, and the test saw it.
-        assert!(fast as f64 > 0.95 * rows as f64, "{fast} of {rows}");
+        // The fast path is the rule on a flat plate and common on shaped ones, and the test
+        // saw it on each.
+        let share = fast.map(|(f, n)| f as f64 / n as f64);
+        assert!(share[0] > 0.95, "{fast:?}");
+        assert!(share.iter().all(|&s| s > 0.5), "{fast:?}");
     }
 
     #[test]
