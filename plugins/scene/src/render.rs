@@ -347,7 +347,7 @@ impl Frame {
                 return None;
             }
             // Pixels to cast alone, of the row's: past half of it, casting all is cheaper.
-            cast += (at + half).min(u1) - (at - half).max(u0);
+            cast += ((at + half).min(u1) - (at - half).max(u0)).max(0.0);
             if cast > 0.5 * (u1 - u0) + 8.0 {
                 return None;
             }
@@ -380,9 +380,7 @@ impl Frame {
     #[inline(always)]
     fn quantise(&self, z: f32, c: f32, n: f32, u: f32, kept: bool) -> u16 {
         let zn = z + (self.a * c + self.b * n) * self.sigma_k * z * z;
-        // An exact depth is never negative, and where it is 0 (the ray meets nothing) so is
-        // `zn`: `zn > 0` is all the test of `z` needed.
-        let keep = kept & (zn > 0.0) & (zn <= self.max) & (u * zn >= self.left_band);
+        let keep = kept & (z > 0.0) & (zn > 0.0) & (zn <= self.max) & (u * zn >= self.left_band);
         let q = if keep {
             min(zn * self.inv_scale + 0.5, 65535.0)
         } else {
