@@ -79,8 +79,10 @@ const SEEDS: [u64; 2] = [1, 2];
 /// The targets: parallel RMSE ≤ 1 mm, skew RMSE ≤ 0.1°, edge-ahead RMSE ≤ 10 mm, no answered
 /// frame more than 20 mm off on any distance, asserted at the targets (no margin: measured
 /// parallel 0.3–0.93 mm, edge ahead 3–9.4 mm, worst 19.8 mm), and the skew, which a single
-/// frame meets only about (0.04–0.11° flat, up to 0.146° bowed, over 20 frames: the edge's
-/// jitter, fitted to the paper's Table 4, is what limits it), held to 0.15°.
+/// frame meets only about, held to 0.15°. On flat plates 0.04–0.11° over 20 frames, with means
+/// within 0.03°: the edge's jitter, fitted to the paper's Table 4, limits it. Bowed 5 mm, up to
+/// 0.13° (0.146° on other seeds), with means of 0.06–0.10° whose sign is the side's, and the
+/// other sign sagging (0.01–0.06°): a bias of the bow, not noise.
 fn meets_targets(what: &str, scene: &Scene, p: &Profile, bleed: EdgeBleed, side: EdgeSide) {
     for seed in SEEDS {
         let e = protocol_on(scene, p, bleed, side, seed);
