@@ -468,8 +468,9 @@ unsafe fn row_avx2(
     row_kernel(f, r, label, cells, zs, out)
 }
 
-/// The geometry of one row: label, hit and exact depth of every pixel. Returns the span from
-/// its first plate pixel to its last (empty when it has none).
+/// The geometry of one row: label, hit and exact depth of every pixel, from the row's run where
+/// it has one ([`Frame::row_run`]), cast pixel by pixel where not. Returns the row's run of
+/// plate pixels and where its labels can change.
 #[inline(always)]
 fn geometry_row<const SHAPED: bool>(
     f: &Frame,
@@ -605,9 +606,9 @@ fn cast_row<const SHAPED: bool>(
     }
 }
 
-/// Where a row of a flat plate with sharp edges meets the plate: every pixel between `lo` and
-/// `hi` and none outside, except in the `zones`, where a pixel is as near a boundary as the
-/// row pass's rounding could move it and has to be cast as the row pass casts it.
+/// Where a row meets the plate: every pixel between `lo` and `hi` and none outside, except in
+/// the `zones`, where a pixel is as near a boundary as the row pass's rounding (and a shaped
+/// plate's bow and edge radius) could move it and has to be cast in full.
 struct RowRun {
     lo: f32,
     hi: f32,
@@ -743,7 +744,7 @@ fn row(
         // Blobs of the plate surface that return no depth, fixed to the plate (the row
         // loop gave each block of four where the row meets the plate its cell; the span
         // starts at a multiple of four).
-        // Fixed sizes and chunks, so that the loop carries no bounds checks.
+        // A fixed size and a masked index, so that the look-up carries no bounds check.
         let mask: &[u8; HOLE_CELLS * HOLE_CELLS / 8] = mask[..HOLE_CELLS * HOLE_CELLS / 8]
             .try_into()
             .expect("a hole mask");
