@@ -225,19 +225,44 @@ impl Frame {
         self.hit_with::<true>(d)
     }
 
+    /// Where ray `d` meets the plane of the plate's top: whether it goes down, its optical depth
+    /// there (0 when it does not) and the point's X and Y.
+    #[inline(always)]
+    fn on_plane(&self, d: [f32; 3]) -> (bool, f32, f32, f32) {
+        let down = d[2] < -1e-6;
+        let zt = if down { -self.cz / d[2] } else { 0.0 };
+        (down, zt, self.c[0] + d[0] * zt, self.c[1] + d[1] * zt)
+    }
+
+    /// Depths along a ray that meets the plane of the top at depth `zt`, `dx` past X₀: of the
+    /// top (the bow below the plane taken, an edge's rounding not) and of the floor. On a flat
+    /// plate (not `SHAPED`) the plane's depth and a multiple of it.
+    #[inline(always)]
+    fn depths<const SHAPED: bool>(&self, zt: f32, dx: f32) -> (f32, f32) {
+        if SHAPED {
+            let bow = self.q * dx * dx;
+            (
+                zt * (1.0 + bow * self.inv_cz),
+                zt * (1.0 + (self.d0 + self.d1 * dx) * self.inv_cz),
+            )
+        } else {
+            (zt, zt * (1.0 + self.d0 * self.inv_cz))
+        }
+    }
+
     /// [`Frame::hit`], for a flat plate with sharp edges when `SHAPED` is false (no bow or
     /// rounding to compute per pixel).
     #[inline(always)]
     fn hit_with<const SHAPED: bool>(&self, d: [f32; 3]) -> Hit {
-        let down = d[2] < -1e-6;
-        let zt = if down { -self.cz / d[2] } else { 0.0 };
-        let (tx, ty) = (self.c[0] + d[0] * zt, self.c[1] + d[1] * zt);
+        let (down, zt, tx, ty) = self.on_plane(d);
+        let dx = tx - self.x0;
+        let (plate_plane, floor) = self.depths::<SHAPED>(zt, dx);
         if !SHAPED {
             let inside = min(min(tx, self.length - tx), min(ty, self.width - ty));
             return Hit {
-                plate_plane: zt,
-                plate: zt,
-                floor: zt * (1.0 + self.d0 * self.inv_cz),
+                plate_plane,
+                plate: plate_plane,
+                floor,
                 on: (inside >= 0.0) & down,
                 x: tx,
                 y: ty,
@@ -246,7 +271,6 @@ impl Frame {
         // The bowed top lies q·(X − X₀)² below the tangent plane: the ray meets it that much
         // lower, so further along (by the share of the camera's height it falls), and it is
         // there that it is on the plate or not.
-        let dx = tx - self.x0;
         let bow = self.q * dx * dx;
         let reach = 1.0 + bow * self.inv_cz;
         let x = self.c[0] + (tx - self.c[0]) * reach;
@@ -257,9 +281,9 @@ impl Frame {
         let t = r - min(max(inside, 0.0), r);
         let drop = r - max(r * r - t * t, 0.0).sqrt();
         Hit {
-            plate_plane: zt * (1.0 + bow * self.inv_cz),
+            plate_plane,
             plate: zt * (1.0 + (drop + bow) * self.inv_cz),
-            floor: zt * (1.0 + (self.d0 + self.d1 * dx) * self.inv_cz),
+            floor,
             on: (inside >= 0.0) & down,
             x,
             y,
@@ -499,24 +523,12 @@ fn geometry_row<const SHAPED: bool>(
     // flat plate the depth to the plane of the top or a multiple of it; on a bowed one that
     // with the bow below the point, the rounding being out of the run.
     let (lo, hi) = (run.lo, run.hi);
-    let floor = 1.0 + f.d0 * f.inv_cz;
     for u in 0..w {
         let uf = cols[u];
         let on = (uf >= lo) & (uf <= hi);
-        zs[u] = if SHAPED {
-            let d = f.ray(uf, v);
-            let zt = if d[2] < -1e-6 { -f.cz / d[2] } else { 0.0 };
-            let dx = (f.c[0] + d[0] * zt) - f.x0;
-            if on {
-                zt * (1.0 + f.q * dx * dx * f.inv_cz)
-            } else {
-                zt * (1.0 + (f.d0 + f.d1 * dx) * f.inv_cz)
-            }
-        } else {
-            let d2 = f.r0[2] + uf * f.ru[2] + v * f.rv[2];
-            let zt = if d2 < -1e-6 { -f.cz / d2 } else { 0.0 };
-            if on { zt } else { zt * floor }
-        };
+        let (_, zt, tx, _) = f.on_plane(f.ray(uf, v));
+        let (top, floor) = f.depths::<SHAPED>(zt, tx - f.x0);
+        zs[u] = if on { top } else { floor };
         label[u] = on as u8;
     }
     let first = cols[0] as f64;
