@@ -13,33 +13,51 @@ pub struct LineFit {
     /// Points within the inlier band.
     pub inliers: usize,
     /// Standard error of the intercept (the distance at the crawler origin), m, and of the
-    /// slope, from the inliers' scatter and spread, counting every `CORRELATED_POINTS`
-    /// neighbours along the edge as one independent measurement.
+    /// slope: the weighted least-squares formulas on the inliers, their scale from the weighted
+    /// residuals, counting every `CORRELATED_POINTS` neighbours along the edge as one
+    /// independent measurement.
     pub sigma_a: f64,
     /// See `sigma_a`.
     pub sigma_b: f64,
 }
 
 /// Neighbouring edge points whose errors are one: the stereo matcher's window correlates the
-/// depth of adjacent rows (measured on the calibrated profiles: the spread of 20 frames'
-/// answers is that of a fit to about a fifth of their points).
-pub const CORRELATED_POINTS: f64 = 5.0;
+/// errors of adjacent rows. Measured on the calibrated profile at 240 lux, both edges, flat and
+/// bowed: over 200 frames 1.4 m before the edge ahead, and over 1200 frames 0.45–1.0 m before
+/// it, each answer's error over its standard errors has an RMS of 1.0 with this (1.1 counting
+/// every fifth point independent).
+pub const CORRELATED_POINTS: f64 = 6.5;
 
-/// Standard errors of a line `y = a + b·x` fitted to `xs` with RMS residual `residual`.
-fn standard_errors(xs: impl Iterator<Item = f64> + Clone, residual: f64) -> (f64, f64) {
-    let n = xs.clone().count() as f64;
-    if n < 2.0 {
+/// Standard errors of the intercept and slope of `y = a + b·x` fitted to the (x, y, weight)
+/// `inliers`, the weights relative (a point's error variance is the scale's over its weight).
+fn standard_errors(
+    inliers: impl Iterator<Item = (f64, f64, f64)> + Clone,
+    a: f64,
+    b: f64,
+) -> (f64, f64) {
+    let (mut n, mut sw, mut swx, mut swrr) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for (x, y, w) in inliers.clone() {
+        let r = y - a - b * x;
+        n += 1.0;
+        sw += w;
+        swx += w * x;
+        swrr += w * r * r;
+    }
+    if n < 3.0 || sw <= 0.0 {
         return (f64::INFINITY, f64::INFINITY);
     }
-    let mean = xs.clone().sum::<f64>() / n;
-    let sxx = xs.map(|x| (x - mean).powi(2)).sum::<f64>() / n;
-    let n_eff = (n / CORRELATED_POINTS).max(1.0);
-    if sxx <= 1e-12 {
+    let mean = swx / sw;
+    let sxx: f64 = inliers.map(|(x, _, w)| w * (x - mean).powi(2)).sum();
+    if sxx <= 1e-12 * sw {
         return (f64::INFINITY, f64::INFINITY);
     }
-    let sigma_b = residual / (n_eff * sxx).sqrt();
-    let sigma_a = residual * (1.0 / n_eff + mean * mean / (n_eff * sxx)).sqrt();
-    (sigma_a, sigma_b)
+    // The scale of a unit weight, from n − 2 degrees of freedom, each CORRELATED_POINTS
+    // neighbours one.
+    let scale = swrr / (n - 2.0) * CORRELATED_POINTS;
+    (
+        (scale * (1.0 / sw + mean * mean / sxx)).sqrt(),
+        (scale / sxx).sqrt(),
+    )
 }
 
 impl LineFit {
@@ -113,11 +131,11 @@ pub fn robust_line(
         }
     }
     let residual = (ss / n.max(1) as f64).sqrt();
-    let inlier_x = points
+    let inliers = points
         .iter()
-        .filter(|&&(x, y, _)| (y - a - b * x).abs() <= band)
-        .map(|p| p.0);
-    let (sigma_a, sigma_b) = standard_errors(inlier_x, residual);
+        .copied()
+        .filter(|&(x, y, _)| (y - a - b * x).abs() <= band);
+    let (sigma_a, sigma_b) = standard_errors(inliers, a, b);
     (n >= 2).then_some(LineFit {
         a,
         b,
@@ -154,7 +172,7 @@ pub fn half_averages(points: &[(f64, f64, f64)]) -> Option<LineFit> {
         .map(|&(x, y, _)| (y - a - b * x).powi(2))
         .sum();
     let residual = (ss / points.len() as f64).sqrt();
-    let (sigma_a, sigma_b) = standard_errors(points.iter().map(|p| p.0), residual);
+    let (sigma_a, sigma_b) = standard_errors(points.iter().copied(), a, b);
     Some(LineFit {
         a,
         b,
@@ -211,8 +229,9 @@ mod tests {
 mod standard_error_tests {
     use super::*;
 
-    /// The fit's standard errors follow the textbook formulas with a fifth of the points
-    /// independent: a far, noisy edge's fit says it is looser than a near, clean one's.
+    /// The fit's standard errors follow the textbook formulas with one point in
+    /// `CORRELATED_POINTS` independent: a far, noisy edge's fit says it is looser than a near,
+    /// clean one's.
     #[test]
     fn standard_errors_grow_with_scatter_and_shrink_with_points() {
         let line = |n: usize, noise: f64| {
@@ -228,14 +247,16 @@ mod standard_error_tests {
         };
         let (a, b) = (line(100, 0.001), line(100, 0.004));
         assert!((b.sigma_a / a.sigma_a - 4.0).abs() < 0.1, "{a:?} {b:?}");
-        // x from 0.3 to 0.9 m: spread 0.173 m, mean 0.6 m; 20 independent points.
-        let want_b = 0.001 / (20.0f64 * 0.6 * 0.6 / 12.0).sqrt();
+        // x from 0.3 to 0.9 m: spread² 0.03 m², mean 0.6 m; 98 degrees of freedom.
+        let n_eff = 98.0 / CORRELATED_POINTS;
+        let want_b = 0.001 * (100.0f64 / 98.0).sqrt() / (n_eff * 0.03).sqrt();
         assert!(
             (a.sigma_b / want_b - 1.0).abs() < 0.05,
             "{} vs {want_b}",
             a.sigma_b
         );
-        let want_a = 0.001 * (1.0f64 / 20.0 + 0.36 / (20.0 * 0.03)).sqrt();
+        let want_a =
+            0.001 * (100.0f64 / 98.0).sqrt() * (1.0 / n_eff + 0.36 / (n_eff * 0.03)).sqrt();
         assert!(
             (a.sigma_a / want_a - 1.0).abs() < 0.05,
             "{} vs {want_a}",
@@ -243,5 +264,29 @@ mod standard_error_tests {
         );
         let c = line(400, 0.001);
         assert!((a.sigma_a / c.sigma_a - 2.0).abs() < 0.1);
+    }
+
+    /// Weights are relative, and they count: an edge whose far half scatters four times as
+    /// much, weighted for it, is pinned by its near half, and says it is pinned better than
+    /// the same points taken as equals.
+    #[test]
+    fn standard_errors_follow_the_points_weights() {
+        let fit = |scale: f64, weighted: bool| {
+            let pts: Vec<(f64, f64, f64)> = (0..200)
+                .map(|i| {
+                    let x = 0.3 + 0.6 * i as f64 / 200.0;
+                    let noise = if x < 0.6 { 0.001 } else { 0.004 };
+                    let e = if i % 2 == 0 { noise } else { -noise };
+                    let w = if weighted { 1.0 / (noise * noise) } else { 1.0 };
+                    (x, -0.2 + 0.01 * x + e, w * scale)
+                })
+                .collect();
+            robust_line(&pts, 1e-4, &mut Vec::new()).unwrap()
+        };
+        let (w, w_scaled, equal) = (fit(1.0, true), fit(1e-6, true), fit(1.0, false));
+        assert!((w.sigma_a / w_scaled.sigma_a - 1.0).abs() < 1e-9);
+        assert!((w.sigma_b / w_scaled.sigma_b - 1.0).abs() < 1e-9);
+        assert!(w.sigma_a < 0.8 * equal.sigma_a, "{w:?} {equal:?}");
+        assert!(w.sigma_b < 0.8 * equal.sigma_b, "{w:?} {equal:?}");
     }
 }

@@ -569,6 +569,24 @@ fn trimmed_mean(v: &mut Vec<f64>) -> Option<f64> {
     Some(near.iter().sum::<f64>() / near.len() as f64)
 }
 
+/// The column where the true edge `y = a + b·x` on the levelled plate top crosses row `v`. On
+/// a bowed plate the edge's image is a curve, not the line through two of its points: each
+/// row's point is found on the edge itself, by bisection on the distance ahead (the edge's
+/// image rises toward the horizon as it goes further).
+fn edge_column(lv: &level::Levelled, a: f64, b: f64, v: f64) -> Option<f64> {
+    let at = |x: f64| lv.project(&Point3::new(x, a + b * x, lv.surface_z(x)));
+    let (mut lo, mut hi) = (0.1, lv.max_range + 1.0);
+    let (near, far) = (at(lo)?, at(hi)?);
+    if !(far.1 <= v && v <= near.1) {
+        return None;
+    }
+    for _ in 0..48 {
+        let mid = 0.5 * (lo + hi);
+        if at(mid)?.1 > v { lo = mid } else { hi = mid }
+    }
+    Some(at(0.5 * (lo + hi))?.0)
+}
+
 impl DepthEdge {
     /// How far, outward and in pixels, the edges this frame shows lie from where `truth` puts
     /// them, with no bleed taken off: what `planner calibrate` measures the camera's bleed
@@ -606,18 +624,20 @@ impl DepthEdge {
         let on = |x: f64, y: f64| lv.project(&Point3::new(x, y, lv.surface_z(x)));
         let (p1, p2) = (on(0.3, a + b * 0.3)?, on(1.0, a + b * 1.0)?);
         let beta = (p2.0 - p1.0) / (p2.1 - p1.1);
-        let rows: Vec<f64> = self
+        let out = self.steps_out.0;
+        let found: Vec<(f64, f64, f64)> = self
             .image_parallel
             .iter()
-            .map(|&(u, v)| self.steps_out.0 * (u - (p1.0 + (v - p1.1) * beta)))
+            .filter_map(|&(u, v)| Some((u, v, out * (u - edge_column(&lv, a, b, v)?))))
             .collect();
+        let mut rows: Vec<f64> = found.iter().map(|f| f.2).collect();
         let points = rows.len();
-        let centre = trimmed_mean(&mut rows.clone())?;
+        let centre = trimmed_mean(&mut rows)?;
         // Split the residual into pixels (the bleed) and millimetres (the camera's lateral
         // mount error): along the raster a pixel spans from under one to over two millimetres,
         // so r = k + c / (mm per pixel) separates the two.
         let (mut sw, mut sx, mut sy, mut sxx, mut sxy) = (0.0f64, 0.0, 0.0, 0.0, 0.0);
-        for (&(u, v), &r) in self.image_parallel.iter().zip(&rows) {
+        for &(u, v, r) in &found {
             if (r - centre).abs() > 5.0 {
                 continue;
             }

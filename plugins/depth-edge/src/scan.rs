@@ -264,6 +264,10 @@ const MIN_SIDE: usize = 6;
 /// Samples on each side of a step its levels are checked on.
 const SUPPORT: usize = 12;
 
+/// Deepest floor below the plate top a step is fitted to, in plate thicknesses: a plate lifted
+/// off the floor by up to its own thickness (a bowed plate's ends, dunnage).
+const DEEPEST_FLOOR: f64 = 2.0;
+
 /// Furthest depth at which a step's levels can be checked on [`SUPPORT`] samples a side: where
 /// twice their mean's noise (the errors correlated over a couple of pixels) reaches half the
 /// plate's thickness, m.
@@ -300,24 +304,34 @@ pub fn step_scan(
         }
         let dz = lv.height(&d, z);
         // Clamp so that reflections and objects weigh no more than a wrong level would.
-        buf.push((i as u32, dz.clamp(-1.5 * t, 0.5 * t)));
+        buf.push((i as u32, dz.clamp(-DEEPEST_FLOOR * t, 0.5 * t)));
     }
     let m = buf.len();
     if m < 2 * MIN_SIDE {
         return None;
     }
-    let total_floor: f64 = buf.iter().map(|(_, dz)| (dz + t) * (dz + t)).sum();
-    let (mut plate_ss, mut floor_ss) = (0.0, total_floor);
+    // The floor's level is fitted too, between one thickness below the top and the deepest
+    // (a least-squares level held to an interval is its mean clamped to it): where a bowed
+    // plate lies on its middle its ends stand off the floor, as a plate on dunnage does.
+    let (mut n_floor, mut s1, mut s2) = (m as f64, 0.0, 0.0);
+    for &(_, dz) in buf.iter() {
+        s1 += dz;
+        s2 += dz * dz;
+    }
+    let mut plate_ss = 0.0;
     let mut best: Option<(f64, usize)> = None;
     for (k, &(_, dz)) in buf.iter().enumerate() {
         if k >= MIN_SIDE && m - k >= MIN_SIDE {
-            let cost = plate_ss + floor_ss;
+            let f = (s1 / n_floor).clamp(-DEEPEST_FLOOR * t, -t);
+            let cost = plate_ss + s2 - 2.0 * f * s1 + n_floor * f * f;
             if best.is_none_or(|(c, _)| cost < c) {
                 best = Some((cost, k));
             }
         }
         plate_ss += dz * dz;
-        floor_ss -= (dz + t) * (dz + t);
+        n_floor -= 1.0;
+        s1 -= dz;
+        s2 -= dz * dz;
     }
     let (_, k) = best?;
     // Support: the samples next to the step sit at the plate and floor levels.
@@ -334,7 +348,7 @@ pub fn step_scan(
     if z > checkable_to(lv) {
         return None;
     }
-    if before.abs() > tol || (after + t).abs() > tol {
+    if before.abs() > tol || after > tol - t {
         return None;
     }
     // Past the last plate sample by half a pixel: samples with no depth between it and the

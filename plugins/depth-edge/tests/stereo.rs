@@ -7,10 +7,10 @@ mod common;
 
 use common::*;
 use planner_depth_edge::{Config, DepthEdge, EdgeBleed};
-use planner_scene::{Profile, Renderer, Scene, Shot, paper_plate, profile};
+use planner_scene::{Profile, Renderer, Rng, Scene, Shot, paper_plate, profile, tilted, truth};
 use planner_sdk::{
-    DepthFrame, EdgeEstimate, EdgeSide, EstimateQuality, Intrinsics, Localization,
-    LocalizationContext, Localizer, Pose2,
+    CameraMount, DepthFrame, EdgeEstimate, EdgeSide, EstimateQuality, Intrinsics, Localization,
+    LocalizationContext, Localizer, PlateEdge, Pose2, Travel,
 };
 
 /// The reference camera rendering `scene` with `profile` and handing each frame to a
@@ -21,6 +21,8 @@ struct Rig {
     scene: Scene,
     profile: Profile,
     side: EdgeSide,
+    /// Where the camera truly is (the localizer is told the nominal mount).
+    mount: CameraMount,
 }
 
 impl Rig {
@@ -31,6 +33,7 @@ impl Rig {
             scene,
             profile,
             side,
+            mount: nominal_mount(),
         }
     }
 
@@ -46,7 +49,7 @@ impl Rig {
         let (k, mount) = (Intrinsics::D435_848X480, nominal_mount());
         let shot = Shot {
             pose,
-            mount,
+            mount: self.mount,
             intrinsics: k,
         };
         self.renderer
@@ -77,36 +80,130 @@ impl Rig {
 const SEEDS: [u64; 2] = [1, 2];
 
 /// The targets: parallel RMSE ≤ 1 mm, skew RMSE ≤ 0.1°, edge-ahead RMSE ≤ 10 mm, no answered
-/// frame more than 20 mm off on any distance, asserted at the targets (no margin: measured
-/// parallel 0.3–0.93 mm, edge ahead 3–9.4 mm, worst 19.8 mm), and the skew, which a single
-/// frame meets only about, held to 0.15°. On flat plates 0.04–0.11° over 20 frames, with means
-/// within 0.03°: the edge's jitter, fitted to the paper's Table 4, limits it. Bowed 5 mm, up to
-/// 0.13° (0.146° on other seeds), with means of 0.06–0.10° whose sign is the side's, and the
-/// other sign sagging (0.01–0.06°): a bias of the bow, not noise.
+/// frame more than 20 mm off on any distance, asserted at the targets (measured parallel
+/// 0.29–0.78 mm, worst 1.7 mm). The paper's placements are 1.4 m from the edge ahead,
+/// beyond where it is vouched for: [`meets_targets_near_the_edge_ahead`] holds it.
+///
+/// The skew's target over both seeds' 40 frames (measured 0.05–0.097°, every artefact and side);
+/// 20 frames' RMS scatters about it, to 0.103–0.109° on some other seeds, so each seed is held
+/// to 0.12°. Its mean within 0.05° (measured −0.044° to +0.019°): a bias no single frame shows,
+/// as a bow once made (−0.096°, when the camera's bleed was measured on a bowed plate as if its
+/// edge were straight in the image).
 fn meets_targets(what: &str, scene: &Scene, p: &Profile, bleed: EdgeBleed, side: EdgeSide) {
+    let mut skews = Vec::new();
     for seed in SEEDS {
         let e = protocol_on(scene, p, bleed, side, seed);
-        let (par, skew, ahead) = (
+        let (par, skew, mean) = (
             rmse(&e.parallel) * 1e3,
             rmse(&e.skew).to_degrees(),
-            rmse(&e.perpendicular) * 1e3,
+            e.skew.iter().sum::<f64>().to_degrees() / e.skew.len().max(1) as f64,
         );
         let line = format!(
-            "{what} ({side}, seed {seed}): parallel {par:.2} mm, skew {skew:.3}°, ahead \
-             {ahead:.1} mm in {} frames, worst {:.1} mm, refused {}",
-            e.perpendicular.len(),
+            "{what} ({side}, seed {seed}): parallel {par:.2} mm, skew {skew:.3}° (mean \
+             {mean:+.3}°), worst {:.1} mm, refused {}",
             e.worst_reported * 1e3,
             e.refused
         );
         println!("{line}");
         assert!(e.refused <= 2, "{line}");
         assert!(par <= 1.0, "{line}");
-        assert!(skew <= 0.15, "{line}");
-        // A frame may refuse the edge ahead (1.4 m off, on a bowed plate beyond where the bow
-        // was seen); over the frames that answer, the target.
-        assert!(e.perpendicular.len() < 5 || ahead <= 10.0, "{line}");
+        assert!(skew <= 0.12, "{line}");
+        assert!(mean.abs() <= 0.05, "{line}");
         assert!(e.worst_reported <= 0.020, "{line}");
+        skews.extend(e.skew);
     }
+    let skew = rmse(&skews).to_degrees();
+    assert!(
+        skew <= 0.1,
+        "{what} ({side}): skew {skew:.3}° over both seeds"
+    );
+}
+
+/// The targets where a leg stops on the edge ahead: 20 placements 0.45–1.0 m from it, 200 ±
+/// 20 mm from the followed edge, yaw ±2°, the camera's true pitch ±1° and roll ±0.5° off the
+/// mount, each seen searching (no last fix) and tracking (the last fix the truth). Edge-ahead
+/// RMSE ≤ 10 mm (measured 0.8–1.9 mm), no answered distance more than 20 mm off (worst
+/// 4.6 mm), the edge ahead answered in at least 17 of 20 frames (17–20).
+///
+/// The followed edge is shorter here, so the parallel distance and the skew are looser than
+/// 1.4 m off (parallel RMSE 0.28–1.41 mm, held to 1.5), and each frame says how loose: over
+/// each case's 80 frames, the RMS of the errors over their standard errors is 0.66–1.10 for
+/// the parallel distance and 0.82–1.10 for the skew (1.26 for the skew before the standard
+/// errors were weighted as the fit is), held to 1.2, and none over 5.5 (measured 4.5).
+fn meets_targets_near_the_edge_ahead(
+    what: &str,
+    scene: &Scene,
+    p: &Profile,
+    bleed: EdgeBleed,
+    side: EdgeSide,
+) {
+    let mut rig = Rig::new(*scene, *p, side);
+    let (edge, offset) = match side {
+        EdgeSide::Right => (PlateEdge::South, 0.2),
+        EdgeSide::Left => (PlateEdge::North, scene.width - 0.2),
+    };
+    let mut ratios = Vec::new();
+    for seed in SEEDS {
+        for tracked in [false, true] {
+            let mut loc = DepthEdge::new(Config {
+                edge_bleed: bleed,
+                ..Config::default()
+            });
+            let mut rng = Rng::new(seed);
+            let (mut e, mut answered_ahead) = (Errors::default(), 0);
+            for _ in 0..20 {
+                let ahead = rng.range(0.45, 1.0);
+                let pose = Pose2::new(
+                    scene.length - ahead,
+                    offset + rng.range(-0.02, 0.02),
+                    rng.range(-2.0, 2.0).to_radians(),
+                );
+                let (pitch, roll) = (rng.range(-1.0, 1.0), rng.range(-0.5, 0.5));
+                rig.mount = tilted(&nominal_mount(), pitch.to_radians(), roll.to_radians());
+                let t = truth(scene, &pose, edge, Travel::East);
+                let previous = tracked.then_some((
+                    t.parallel_distance,
+                    t.skew,
+                    Some(t.perpendicular_distance),
+                ));
+                let est = rig.localize(&mut loc, pose, None, previous);
+                if let Localization::Estimate(est) = &est {
+                    let q = &est.quality;
+                    ratios.push((
+                        (est.parallel_distance - t.parallel_distance) / q.parallel_sigma,
+                        (est.skew - t.skew) / q.skew_sigma,
+                    ));
+                    answered_ahead += est.perpendicular_distance.is_some() as usize;
+                }
+                e.add(&est, &t);
+            }
+            let (par, ahead) = (rmse(&e.parallel) * 1e3, rmse(&e.perpendicular) * 1e3);
+            let line = format!(
+                "{what} ({side}, seed {seed}, {}): edge ahead {ahead:.1} mm in {answered_ahead} \
+                 of 20, parallel {par:.2} mm, worst {:.1} mm",
+                if tracked { "tracking" } else { "searching" },
+                e.worst_reported * 1e3
+            );
+            println!("{line}");
+            assert!(answered_ahead >= 17, "{line}");
+            assert!(ahead <= 10.0, "{line}");
+            assert!(e.worst_reported <= 0.020, "{line}");
+            assert!(par <= 1.5, "{line}");
+        }
+    }
+    let of = |f: fn(&(f64, f64)) -> f64| {
+        let v: Vec<f64> = ratios.iter().map(f).collect();
+        (rmse(&v), v.iter().fold(0f64, |m, r| m.max(r.abs())))
+    };
+    let ((par_rms, par_max), (skew_rms, skew_max)) = (of(|r| r.0), of(|r| r.1));
+    let line = format!(
+        "{what} ({side}): error over σ in {} frames: parallel {par_rms:.2} (at most \
+         {par_max:.1}), skew {skew_rms:.2} (at most {skew_max:.1})",
+        ratios.len()
+    );
+    println!("{line}");
+    assert!(par_rms <= 1.2 && skew_rms <= 1.2, "{line}");
+    assert!(par_max <= 5.5 && skew_max <= 5.5, "{line}");
 }
 
 fn steel() -> Profile {
@@ -125,13 +222,9 @@ fn each_fattening_from_none_to_four_pixels_is_calibrated_away() {
             (measured - px).abs() <= 1.0,
             "fattening {px} px measured as {measured:.2} px"
         );
-        meets_targets(
-            &format!("fattening {px} px"),
-            &scene,
-            &p,
-            bleed,
-            EdgeSide::Right,
-        );
+        let what = format!("fattening {px} px");
+        meets_targets(&what, &scene, &p, bleed, EdgeSide::Right);
+        meets_targets_near_the_edge_ahead(&what, &scene, &p, bleed, EdgeSide::Right);
     }
 }
 
@@ -171,6 +264,39 @@ fn holes_rounded_edges_and_a_bowed_plate_each_and_all_together() {
         for side in [EdgeSide::Right, EdgeSide::Left] {
             let bleed = calibrate(&p, &scene, side);
             meets_targets(what, &scene, &p, bleed, side);
+            meets_targets_near_the_edge_ahead(what, &scene, &p, bleed, side);
+        }
+    }
+}
+
+/// The camera's bleed is the camera's: measured on a plate bowed or sagging 5 mm it is what a
+/// flat plate gives, within a quarter of a pixel along rows, 0.3 px along columns and 0.15 mm
+/// outward (measured 0.15 px, 0.26 px and 0.04 mm). On a bowed plate the true edge's image is
+/// a curve; taken as the line through two of its points, the bleed came out 0.46 px (bowed)
+/// and 0.78 px (sagging) off along rows on the right edge, 0.43 px and 0.42 mm on the left.
+#[test]
+fn the_bleed_measured_on_a_bowed_plate_is_the_flat_plate_s() {
+    for side in [EdgeSide::Right, EdgeSide::Left] {
+        let flat = calibrate(&steel(), &paper_plate(), side);
+        let flat = flat.for_sign(side.sign());
+        for bow in [0.005, -0.005] {
+            let scene = Scene {
+                bow,
+                ..paper_plate()
+            };
+            let b = calibrate(&steel(), &scene, side);
+            let b = b.for_sign(side.sign());
+            let line = format!("{side}, bow {bow} m: {b:?} against flat {flat:?}");
+            println!("{line}");
+            assert!(
+                (b.along_rows_px - flat.along_rows_px).abs() <= 0.25,
+                "{line}"
+            );
+            assert!(
+                (b.along_columns_px - flat.along_columns_px).abs() <= 0.3,
+                "{line}"
+            );
+            assert!((b.outward_mm - flat.outward_mm).abs() <= 0.15, "{line}");
         }
     }
 }
@@ -255,9 +381,9 @@ fn a_left_edge_is_found_across_the_occluded_band_near_the_edge_ahead() {
 /// from 0.3 m off the edge to a body line 1.3 m off (each raster where the planner starts it)
 /// and in the last 60 mm before the edge ahead where the raster is cut short, each answered
 /// frame's distance lies within 4 of its standard errors of the truth, and within 20 mm
-/// wherever that standard error is under 5 mm. Measured: error over standard error at most
-/// 3.6 (near the edge ahead), the standard error 0.7 mm at 0.3 m, 2.4 mm at 0.5 m, 6 mm at
-/// 0.7 m, 13 mm at 0.9 m, 23 mm at 1.1 m and about 50 mm at 1.3 m.
+/// wherever that standard error is under 5 mm. Measured: 108 of 150 frames answered, error
+/// over standard error at most 2.3 (near the edge ahead), the standard error 0.7 mm at 0.3 m,
+/// 7 mm at 0.7 m, 28 mm at 1.1 m and about 54 mm at 1.3 m.
 #[test]
 fn every_answer_is_within_four_of_its_standard_errors_near_and_far() {
     let p = steel();
