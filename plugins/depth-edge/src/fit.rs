@@ -22,11 +22,13 @@ pub struct LineFit {
 }
 
 /// Neighbouring edge points whose errors are one: the stereo matcher's window correlates the
-/// errors of adjacent rows. Measured on the calibrated profile at 240 lux, both edges, flat and
-/// bowed: over 200 frames 1.4 m before the edge ahead, and over 1200 frames 0.45–1.0 m before
-/// it, each answer's error over its standard errors has an RMS of 1.0 with this (1.1 counting
-/// every fifth point independent).
-pub const CORRELATED_POINTS: f64 = 6.5;
+/// errors of adjacent rows. Measured on the calibrated profile at 240 lux, each answer's error
+/// over its standard errors: an RMS of 1.0–1.2 with the followed edge 0.2 m off (flat and
+/// bowed, both edges, 1.4 m and 0.45–1.4 m before the edge ahead), 0.7–0.8 with it 0.7–1.3 m
+/// off, where the error is more of the pixels' own quantisation and less of the matcher's.
+/// One figure is kept for both, the one that leaves the far lines' answers as loose as they
+/// are measured to be at most.
+pub const CORRELATED_POINTS: f64 = 5.0;
 
 /// Standard errors of the intercept and slope of `y = a + b·x` fitted to the (x, y, weight)
 /// `inliers`, the weights relative (a point's error variance is the scale's over its weight).

@@ -50,8 +50,12 @@ pub struct Levelled {
     pub pitch: f64,
     /// The camera's real roll found by levelling, radians.
     pub roll: f64,
-    /// Furthest depth of the plate the levelling saw, m: a bow is known no further.
-    pub fitted_to: f64,
+    /// The largest bow the levelling cannot rule out beyond the one it models, m⁻¹ (see
+    /// [`Levelled::top_doubt`]).
+    pub bow_doubt: f64,
+    /// The part of `x²` the fitted plane takes up over the levelling's samples, `l₀ + l₁·x`: a
+    /// bow the fit did not model shows only as what is left.
+    pub bow_lever: [f64; 2],
     /// This frame's depth noise against the D435's ordinary law (1: as the law says; 2: twice
     /// it, as in very low light), from the plate plane's residual; never below 1.
     pub noise: f64,
@@ -74,8 +78,16 @@ impl Levelled {
             pitch: mount.pitch,
             roll: mount.roll,
             noise: 1.0,
-            fitted_to: 0.0,
+            bow_doubt: 0.0,
+            bow_lever: [0.0, 0.0],
         }
+    }
+
+    /// How far the plate top `x` ahead could lie from the modelled top, m: a bow of
+    /// `bow_doubt`, less what the fitted plane takes up of it. Small where the levelling saw the
+    /// plate, growing with the square of the distance beyond.
+    pub fn top_doubt(&self, x: f64) -> f64 {
+        self.bow_doubt * (x * x - self.bow_lever[0] - self.bow_lever[1] * x).abs()
     }
 
     /// Depth noise (1 σ) at depth `z`, m.
@@ -474,8 +486,8 @@ pub fn level(
     let flat = refit(false).ok_or_else(degenerate)?;
     // The bow term only where the plate is bowed: four times its standard error, and at least
     // MIN_BOW. Left free on a flat plate it would trade the pitch for noise.
-    // The standard error of the bow term, from the normal matrix of its fit's inliers.
-    let bow_error = |q: &Vector4| {
+    // The normal matrix of a fit's inliers, with the bow's column whether it was fitted or not.
+    let normal_of = |q: &Vector4| {
         let mut normal = Normal::default();
         for (p, band) in samples.iter() {
             let d = p.z - (q[0] + q[1] * p.x + q[2] * p.y + q[3] * p.x * p.x);
@@ -483,21 +495,39 @@ pub fn level(
                 normal.add([1.0, p.x, p.y, p.x * p.x], p.z);
             }
         }
-        normal
-            .matrix()
-            .try_inverse()
+        normal.matrix()
+    };
+    // The standard error of the bow term, from the normal matrix of its fit's inliers.
+    let bow_error = |q: &Vector4, m: &Matrix4| {
+        m.try_inverse()
             .map_or(f64::INFINITY, |inv| rms(q) * inv[(3, 3)].max(0.0).sqrt())
     };
-    let coef4 = match refit(true) {
-        Some(bowed) if bowed[3].abs() > MIN_BOW.max(4.0 * bow_error(&bowed)) => bowed,
-        _ => flat,
-    };
+    let bowed = refit(true).map(|q| (q, bow_error(&q, &normal_of(&q))));
+    let found = bowed.filter(|(q, sigma)| q[3].abs() > MIN_BOW.max(4.0 * sigma));
+    let coef4 = found.map_or(flat, |(q, _)| q);
     // A bow beyond any flatness tolerance is not a bow: taken as the fit's noise.
     let curvature = if coef4[3].abs() <= 0.05 {
         coef4[3]
     } else {
         0.0
     };
+    // How large a bow could be that the model does not hold: three standard errors of the one
+    // found; where none was, the bow fitted and three of its standard errors (at least
+    // MIN_BOW, which is not modelled); the one found, where too large to believe.
+    let bow_doubt = match (bowed, found) {
+        (Some((_, sigma)), Some(_)) if curvature != 0.0 => 3.0 * sigma,
+        (_, Some((q, _))) => q[3].abs(),
+        (Some((q, sigma)), None) => MIN_BOW.max(q[3].abs() + 3.0 * sigma),
+        (None, None) => f64::INFINITY,
+    };
+    // What of a bow the plane takes up: x² regressed on the plane's terms over the inliers.
+    let m = normal_of(&coef4);
+    let lever = m
+        .fixed_view::<3, 3>(0, 0)
+        .into_owned()
+        .lu()
+        .solve(&m.fixed_view::<3, 1>(0, 3).into_owned())
+        .map_or([0.0, 0.0], |g| [g[0], g[1]]);
     let coef = Vector3::new(coef4[0], coef4[1], coef4[2]);
     let norm = (1.0 + coef.y * coef.y + coef.z * coef.z).sqrt();
     let nrm = Vector3::new(-coef.y, -coef.z, 1.0) / norm;
@@ -567,7 +597,8 @@ pub fn level(
     lv.curvature = curvature;
     lv.residual = residual;
     lv.noise = noise;
-    lv.fitted_to = near;
+    lv.bow_doubt = bow_doubt;
+    lv.bow_lever = lever;
     lv.tilt = tilt;
     Ok(lv)
 }
@@ -612,7 +643,8 @@ mod tests {
             pitch: m.pitch,
             roll: 0.0,
             noise: 1.0,
-            fitted_to: 2.0,
+            bow_doubt: 0.0,
+            bow_lever: [0.0, 0.0],
         }
     }
 

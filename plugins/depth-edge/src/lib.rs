@@ -36,6 +36,9 @@ pub const NAME: &str = "depth-edge";
 /// Shortest raster the noise may leave, m.
 const MIN_RASTER: f64 = 0.1;
 
+/// The most an answered edge ahead may be off, m: the legs stop before that edge on it.
+const AHEAD_WORST: f64 = 0.020;
+
 /// The depth-edge localizer with its reused buffers.
 #[derive(Debug)]
 pub struct DepthEdge {
@@ -301,18 +304,13 @@ impl DepthEdge {
         // the plate's, would be taken for the step).
         let d = f.distance();
         let depth = lv.depth_ahead(d);
-        // And not where the plate's bow could move it 10 mm: beyond where the levelling saw
-        // the plate, a bow too slight to be found there (level::MIN_BOW) lowers the top by
-        // MIN_BOW·(d² − x²), which moves the edge found by that over the ray's slope.
+        // And only where the most it could be off is within AHEAD_WORST: four standard errors
+        // of its fit, and what a bow the levelling could not rule out does (it moves the top
+        // at the edge by `top_doubt`, and the edge found by that over the ray's slope).
         let h = lv.centre.z - lv.plate_z;
-        let x_fit = (lv.fitted_to * lv.fitted_to - h * h).max(0.0).sqrt();
-        let bow_error = if lv.curvature != 0.0 && d > x_fit {
-            f64::INFINITY
-        } else {
-            level::MIN_BOW * (d * d - x_fit * x_fit).max(0.0) * d / h.max(0.05)
-        };
+        let bow_error = lv.top_doubt(d) * d / h.max(0.05);
         (depth <= scan::checkable_to(lv).min(0.85 * lv.max_range)
-            && bow_error <= 0.010
+            && 4.0 * standard_error + bow_error <= AHEAD_WORST
             && f.inliers >= cfg.min_ahead_points
             && 2 * f.inliers >= self.points.len()
             && standard_error <= cfg.max_ahead_error_mm / 1000.0)

@@ -119,17 +119,21 @@ fn meets_targets(what: &str, scene: &Scene, p: &Profile, bleed: EdgeBleed, side:
     );
 }
 
-/// The targets where a leg stops on the edge ahead: 20 placements 0.45–1.0 m from it, 200 ±
-/// 20 mm from the followed edge, yaw ±2°, the camera's true pitch ±1° and roll ±0.5° off the
-/// mount, each seen searching (no last fix) and tracking (the last fix the truth). Edge-ahead
-/// RMSE ≤ 10 mm (measured 0.8–1.9 mm), no answered distance more than 20 mm off (worst
-/// 4.6 mm), the edge ahead answered in at least 17 of 20 frames (17–20).
+/// The targets where a leg stops on the edge ahead, and on the way there: 20 placements
+/// 0.45–1.0 m from it and 20 more 1.0–1.4 m, 200 ± 20 mm from the followed edge, yaw ±2°, the
+/// camera's true pitch ±1° and roll ±0.5° off the mount, each seen searching (no last fix) and
+/// tracking (the last fix the truth). Edge-ahead RMSE ≤ 10 mm (measured 0.8–2.0 mm, and
+/// 1.4–6.5 mm further off), no answered distance more than 20 mm off (worst 4.6 mm, and
+/// 18.4 mm further off: a frame answers the edge ahead only where four standard errors of its
+/// fit and what a bow the levelling could not rule out would do there come within 20 mm). The
+/// edge ahead is answered in at least 17 of 20 frames near it (18–20; on a sagging plate none,
+/// before the floor beyond the step was fitted), further off where it can be (4–20 of 20).
 ///
 /// The followed edge is shorter here, so the parallel distance and the skew are looser than
-/// 1.4 m off (parallel RMSE 0.28–1.41 mm, held to 1.5), and each frame says how loose: over
-/// each case's 80 frames, the RMS of the errors over their standard errors is 0.66–1.10 for
-/// the parallel distance and 0.82–1.10 for the skew (1.26 for the skew before the standard
-/// errors were weighted as the fit is), held to 1.2, and none over 5.5 (measured 4.5).
+/// 1.4 m off (parallel RMSE 0.24–1.41 mm, held to 1.5), and each frame says how loose: over
+/// each case's 160 frames, the RMS of the errors over their standard errors is 0.76–1.16 for
+/// the parallel distance and 1.03–1.18 for the skew, held to 1.3, and none over 6 (measured
+/// 5.2).
 fn meets_targets_near_the_edge_ahead(
     what: &str,
     scene: &Scene,
@@ -143,52 +147,56 @@ fn meets_targets_near_the_edge_ahead(
         EdgeSide::Left => (PlateEdge::North, scene.width - 0.2),
     };
     let mut ratios = Vec::new();
-    for seed in SEEDS {
-        for tracked in [false, true] {
-            let mut loc = DepthEdge::new(Config {
-                edge_bleed: bleed,
-                ..Config::default()
-            });
-            let mut rng = Rng::new(seed);
-            let (mut e, mut answered_ahead) = (Errors::default(), 0);
-            for _ in 0..20 {
-                let ahead = rng.range(0.45, 1.0);
-                let pose = Pose2::new(
-                    scene.length - ahead,
-                    offset + rng.range(-0.02, 0.02),
-                    rng.range(-2.0, 2.0).to_radians(),
-                );
-                let (pitch, roll) = (rng.range(-1.0, 1.0), rng.range(-0.5, 0.5));
-                rig.mount = tilted(&nominal_mount(), pitch.to_radians(), roll.to_radians());
-                let t = truth(scene, &pose, edge, Travel::East);
-                let previous = tracked.then_some((
-                    t.parallel_distance,
-                    t.skew,
-                    Some(t.perpendicular_distance),
-                ));
-                let est = rig.localize(&mut loc, pose, None, previous);
-                if let Localization::Estimate(est) = &est {
-                    let q = &est.quality;
-                    ratios.push((
-                        (est.parallel_distance - t.parallel_distance) / q.parallel_sigma,
-                        (est.skew - t.skew) / q.skew_sigma,
+    // Where the leg stops on it, and further off, where a frame answers it only when the most
+    // it could be off is within 20 mm.
+    for (near, far, fewest) in [(0.45, 1.0, 17), (1.0, 1.4, 0)] {
+        for seed in SEEDS {
+            for tracked in [false, true] {
+                let mut loc = DepthEdge::new(Config {
+                    edge_bleed: bleed,
+                    ..Config::default()
+                });
+                let mut rng = Rng::new(seed);
+                let (mut e, mut answered_ahead) = (Errors::default(), 0);
+                for _ in 0..20 {
+                    let ahead = rng.range(near, far);
+                    let pose = Pose2::new(
+                        scene.length - ahead,
+                        offset + rng.range(-0.02, 0.02),
+                        rng.range(-2.0, 2.0).to_radians(),
+                    );
+                    let (pitch, roll) = (rng.range(-1.0, 1.0), rng.range(-0.5, 0.5));
+                    rig.mount = tilted(&nominal_mount(), pitch.to_radians(), roll.to_radians());
+                    let t = truth(scene, &pose, edge, Travel::East);
+                    let previous = tracked.then_some((
+                        t.parallel_distance,
+                        t.skew,
+                        Some(t.perpendicular_distance),
                     ));
-                    answered_ahead += est.perpendicular_distance.is_some() as usize;
+                    let est = rig.localize(&mut loc, pose, None, previous);
+                    if let Localization::Estimate(est) = &est {
+                        let q = &est.quality;
+                        ratios.push((
+                            (est.parallel_distance - t.parallel_distance) / q.parallel_sigma,
+                            (est.skew - t.skew) / q.skew_sigma,
+                        ));
+                        answered_ahead += est.perpendicular_distance.is_some() as usize;
+                    }
+                    e.add(&est, &t);
                 }
-                e.add(&est, &t);
+                let (par, ahead) = (rmse(&e.parallel) * 1e3, rmse(&e.perpendicular) * 1e3);
+                let line = format!(
+                    "{what} ({side}, seed {seed}, {}, {near}–{far} m): edge ahead {ahead:.1} mm in \
+                 {answered_ahead} of 20, parallel {par:.2} mm, worst {:.1} mm",
+                    if tracked { "tracking" } else { "searching" },
+                    e.worst_reported * 1e3
+                );
+                println!("{line}");
+                assert!(answered_ahead >= fewest, "{line}");
+                assert!(ahead <= 10.0, "{line}");
+                assert!(e.worst_reported <= 0.020, "{line}");
+                assert!(par <= 1.5, "{line}");
             }
-            let (par, ahead) = (rmse(&e.parallel) * 1e3, rmse(&e.perpendicular) * 1e3);
-            let line = format!(
-                "{what} ({side}, seed {seed}, {}): edge ahead {ahead:.1} mm in {answered_ahead} \
-                 of 20, parallel {par:.2} mm, worst {:.1} mm",
-                if tracked { "tracking" } else { "searching" },
-                e.worst_reported * 1e3
-            );
-            println!("{line}");
-            assert!(answered_ahead >= 17, "{line}");
-            assert!(ahead <= 10.0, "{line}");
-            assert!(e.worst_reported <= 0.020, "{line}");
-            assert!(par <= 1.5, "{line}");
         }
     }
     let of = |f: fn(&(f64, f64)) -> f64| {
@@ -202,8 +210,8 @@ fn meets_targets_near_the_edge_ahead(
         ratios.len()
     );
     println!("{line}");
-    assert!(par_rms <= 1.2 && skew_rms <= 1.2, "{line}");
-    assert!(par_max <= 5.5 && skew_max <= 5.5, "{line}");
+    assert!(par_rms <= 1.3 && skew_rms <= 1.3, "{line}");
+    assert!(par_max <= 6.0 && skew_max <= 6.0, "{line}");
 }
 
 fn steel() -> Profile {
@@ -381,9 +389,9 @@ fn a_left_edge_is_found_across_the_occluded_band_near_the_edge_ahead() {
 /// from 0.3 m off the edge to a body line 1.3 m off (each raster where the planner starts it)
 /// and in the last 60 mm before the edge ahead where the raster is cut short, each answered
 /// frame's distance lies within 4 of its standard errors of the truth, and within 20 mm
-/// wherever that standard error is under 5 mm. Measured: 108 of 150 frames answered, error
-/// over standard error at most 2.3 (near the edge ahead), the standard error 0.7 mm at 0.3 m,
-/// 7 mm at 0.7 m, 28 mm at 1.1 m and about 54 mm at 1.3 m.
+/// wherever that standard error is under 5 mm. Measured: 118 of 150 frames answered, error
+/// over standard error at most 2.6 (near the edge ahead), the standard error 0.7 mm at 0.3 m,
+/// 6 mm at 0.7 m, 25 mm at 1.1 m and about 51 mm at 1.3 m.
 #[test]
 fn every_answer_is_within_four_of_its_standard_errors_near_and_far() {
     let p = steel();
