@@ -227,6 +227,12 @@ pub struct LevelFailure {
     pub residual: Option<f64>,
 }
 
+/// How much larger a fitted bow's error is than its standard error from the samples' scatter
+/// says: neighbouring samples' depth errors are correlated (the stereo matcher's window). On
+/// the calibrated profile, plates bowed and sagging 5 and 8 mm over 2 m, the errors of the
+/// curvature found over that standard error have an RMS of 1.3–1.6.
+const BOW_ERROR_WIDENING: f64 = 1.5;
+
 /// Least bow modelled, m⁻¹: the plate top 4 mm off its tangent plane 1 m ahead (a flat
 /// plate's depth, quantised to the millimetre, fits a bow of about half that).
 pub const MIN_BOW: f64 = 0.004;
@@ -513,11 +519,12 @@ pub fn level(
     };
     // How large a bow could be that the model does not hold: three standard errors of the one
     // found; where none was, the bow fitted and three of its standard errors (at least
-    // MIN_BOW, which is not modelled); the one found, where too large to believe.
+    // MIN_BOW, which is not modelled); the one found, where too large to believe. The
+    // standard error as the samples' scatter gives it, widened by BOW_ERROR_WIDENING.
     let bow_doubt = match (bowed, found) {
-        (Some((_, sigma)), Some(_)) if curvature != 0.0 => 3.0 * sigma,
+        (Some((_, sigma)), Some(_)) if curvature != 0.0 => 3.0 * BOW_ERROR_WIDENING * sigma,
         (_, Some((q, _))) => q[3].abs(),
-        (Some((q, sigma)), None) => MIN_BOW.max(q[3].abs() + 3.0 * sigma),
+        (Some((q, sigma)), None) => MIN_BOW.max(q[3].abs() + 3.0 * BOW_ERROR_WIDENING * sigma),
         (None, None) => f64::INFINITY,
     };
     // What of a bow the plane takes up: x² regressed on the plane's terms over the inliers.
@@ -720,6 +727,67 @@ mod tests {
             lv.plate_z.abs() < 1e-3,
             "plate plane put at {} m",
             lv.plate_z
+        );
+    }
+
+    /// Where the top truly lies against the levelled model, 0.5–2 m ahead on the axis, is within
+    /// `top_doubt` (and 0.3 mm for the plane's own fit), the bow found or not: plates 2 m long, bowed up or sagging 3, 5 and 8 mm, through
+    /// frames of the calibrated camera. And the doubt is not idle: 1.5 m ahead and more, a frame
+    /// comes within half of it (measured 0.83), and a flat plate's is about the least bow
+    /// modelled.
+    #[test]
+    fn the_top_lies_within_its_doubt_of_the_levelled_model() {
+        let k = Intrinsics::D435_848X480;
+        let profile = planner_scene::profile::by_name("steel-240lux").unwrap();
+        let m = mount();
+        let optical_to_crawler = m.optical_to_crawler();
+        let (mut closest, mut frames) = (0.0f64, 0);
+        for bow in [0.0, 0.003, -0.003, 0.005, -0.005, 0.008, -0.008] {
+            let scene = Scene {
+                bow,
+                ..Scene::flat(2.0, 1.0, 0.012)
+            };
+            let q = 4.0 * bow / 4.0;
+            for seed in 0..20u64 {
+                let pose = Pose2::new(0.4 + 0.01 * seed as f64, 0.5, 0.0);
+                let shot = Shot {
+                    pose,
+                    mount: m,
+                    intrinsics: k,
+                };
+                let mut data = Vec::new();
+                Renderer::new(seed).render(&scene, &shot, &profile, &mut data);
+                let lv = levelled(&data, &k, &mut Samples::default());
+                if bow == 0.0 {
+                    assert!(lv.bow_doubt < 1.5 * MIN_BOW, "flat: {}", lv.bow_doubt);
+                }
+                for x in [0.5, 1.0, 1.5, 2.0] {
+                    // The true top x ahead, below the crawler's tangent plane by the bow, seen
+                    // from the camera and placed in the levelled frame.
+                    let truth = Point3::new(x, 0.0, -q * x * x);
+                    let optical = optical_to_crawler.inverse() * (truth - m.position);
+                    let p = lv.centre + lv.rotation * optical;
+                    let off = (p.z - lv.surface_z(p.x)).abs();
+                    let doubt = lv.top_doubt(p.x);
+                    // Besides the bow, the plane's own fit: a few hundredths of a millimetre.
+                    assert!(
+                        off <= doubt + 3e-4,
+                        "bow {bow}, seed {seed}, {x} m ahead: the top {:.2} mm off the model, \
+                         doubt {:.2} mm (curvature {:.4})",
+                        off * 1e3,
+                        doubt * 1e3,
+                        lv.curvature
+                    );
+                    if bow != 0.0 && x >= 1.5 {
+                        closest = closest.max(off / doubt);
+                    }
+                }
+                frames += 1;
+            }
+        }
+        assert!(
+            closest > 0.5,
+            "over {frames} frames at most {closest:.2} of the doubt"
         );
     }
 
