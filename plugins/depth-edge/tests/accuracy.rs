@@ -13,11 +13,12 @@ const SEEDS: [u64; 3] = [1, 2, 3];
 
 /// Targets for the robust mode on the calibrated steel profile at 240 lux (the paper measured
 /// 3.7 mm / 0.10° with its algorithm on real hardware): parallel ≤ 1 mm, skew ≤ 0.1°, edge ahead
-/// ≤ 10 mm. The parallel distance and the edge ahead with a margin; the skew, which a single
-/// frame of the stereo camera meets only about, within 0.13° (see `stereo.rs`).
+/// ≤ 10 mm. The parallel distance with a margin; the skew's target over the three seeds' 60
+/// frames (measured 0.094°), each seed's 20 within 0.12° (0.086–0.104°: see `stereo.rs`).
 #[test]
 fn robust_mode_meets_the_targets_on_steel_at_240_lux() {
     let p = profile_named("steel-240lux");
+    let mut skews = Vec::new();
     for seed in SEEDS {
         let e = protocol(&p, Mode::Robust, seed);
         assert_eq!(e.refused, 0, "seed {seed}: every steel frame is usable");
@@ -27,18 +28,21 @@ fn robust_mode_meets_the_targets_on_steel_at_240_lux() {
             rmse(&e.parallel) * 1e3
         );
         assert!(
-            rmse(&e.skew).to_degrees() <= 0.13,
+            rmse(&e.skew).to_degrees() <= 0.12,
             "seed {seed}: skew {:.3}°",
             rmse(&e.skew).to_degrees()
         );
+        skews.extend_from_slice(&e.skew);
         // 1.4 m off, a bow of the plate too slight to be found where it was seen could move the
-        // edge ahead by more than 10 mm: not vouched for.
+        // edge ahead by more than 20 mm with its fit's noise: not vouched for.
         assert!(
             e.perpendicular.is_empty(),
             "seed {seed}: edge ahead reported in {} of 20 frames 1.4 m off",
             e.perpendicular.len()
         );
     }
+    let skew = rmse(&skews).to_degrees();
+    assert!(skew <= 0.1, "skew {skew:.3}° over the three seeds");
 }
 
 /// On every profile, no frame with an error above 20 mm is reported as valid (the stereo
