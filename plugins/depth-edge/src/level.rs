@@ -508,9 +508,12 @@ pub fn level(
         m.try_inverse()
             .map_or(f64::INFINITY, |inv| rms(q) * inv[(3, 3)].max(0.0).sqrt())
     };
-    let bowed = refit(true).map(|q| (q, bow_error(&q, &normal_of(&q))));
-    let found = bowed.filter(|(q, sigma)| q[3].abs() > MIN_BOW.max(4.0 * sigma));
-    let coef4 = found.map_or(flat, |(q, _)| q);
+    let bowed = refit(true).map(|q| {
+        let m = normal_of(&q);
+        (q, bow_error(&q, &m), m)
+    });
+    let found = bowed.filter(|(q, sigma, _)| q[3].abs() > MIN_BOW.max(4.0 * sigma));
+    let coef4 = found.map_or(flat, |(q, _, _)| q);
     // A bow beyond any flatness tolerance is not a bow: taken as the fit's noise.
     let curvature = if coef4[3].abs() <= 0.05 {
         coef4[3]
@@ -522,13 +525,14 @@ pub fn level(
     // MIN_BOW, which is not modelled); the one found, where too large to believe. The
     // standard error as the samples' scatter gives it, widened by BOW_ERROR_WIDENING.
     let bow_doubt = match (bowed, found) {
-        (Some((_, sigma)), Some(_)) if curvature != 0.0 => 3.0 * BOW_ERROR_WIDENING * sigma,
-        (_, Some((q, _))) => q[3].abs(),
-        (Some((q, sigma)), None) => MIN_BOW.max(q[3].abs() + 3.0 * BOW_ERROR_WIDENING * sigma),
+        (_, Some((_, sigma, _))) if curvature != 0.0 => 3.0 * BOW_ERROR_WIDENING * sigma,
+        (_, Some((q, _, _))) => q[3].abs(),
+        (Some((q, sigma, _)), None) => MIN_BOW.max(q[3].abs() + 3.0 * BOW_ERROR_WIDENING * sigma),
         (None, None) => f64::INFINITY,
     };
-    // What of a bow the plane takes up: x² regressed on the plane's terms over the inliers.
-    let m = normal_of(&coef4);
+    // What of a bow the plane takes up: x² regressed on the plane's terms over the inliers of
+    // the fit kept (the bowed fit's normal matrix where that is the one).
+    let m = found.map_or_else(|| normal_of(&coef4), |(_, _, m)| m);
     let lever = m
         .fixed_view::<3, 3>(0, 0)
         .into_owned()
