@@ -7,10 +7,10 @@ mod common;
 
 use common::*;
 use planner_depth_edge::{Config, DepthEdge, EdgeBleed};
-use planner_scene::{Profile, Renderer, Rng, Scene, Shot, paper_plate, profile, tilted, truth};
+use planner_scene::{Profile, Renderer, Scene, Shot, paper_plate, placements_ahead, profile};
 use planner_sdk::{
     CameraMount, DepthFrame, EdgeEstimate, EdgeSide, EstimateQuality, Intrinsics, Localization,
-    LocalizationContext, Localizer, PlateEdge, Pose2, Travel,
+    LocalizationContext, Localizer, Pose2,
 };
 
 /// The reference camera rendering `scene` with `profile` and handing each frame to a
@@ -119,21 +119,21 @@ fn meets_targets(what: &str, scene: &Scene, p: &Profile, bleed: EdgeBleed, side:
     );
 }
 
-/// The targets where a leg stops on the edge ahead, and on the way there: 20 placements
-/// 0.45–1.0 m from it and 20 more 1.0–1.4 m, 200 ± 20 mm from the followed edge, yaw ±2°, the
-/// camera's true pitch ±1° and roll ±0.5° off the mount, each seen searching (no last fix) and
-/// tracking (the last fix the truth). Edge-ahead RMSE ≤ 10 mm (measured 0.8–2.0 mm, and
-/// 1.4–6.5 mm further off), no answered distance more than 20 mm off (worst 4.6 mm, and
-/// 18.4 mm further off: a frame answers the edge ahead only where four standard errors of its
-/// fit and what a bow the levelling could not rule out would do there come within 20 mm). The
-/// edge ahead is answered in at least 17 of 20 frames near it (18–20; on a sagging plate none,
-/// before the floor beyond the step was fitted), further off where it can be (4–20 of 20).
+/// The targets where a leg stops on the edge ahead, and on the way there: the protocol's
+/// placements (`placements_ahead`) 0.45–1.0 m from it and 1.0–1.4 m, 20 of each, each seen
+/// searching (no last fix) and tracking (the last fix the truth). Edge-ahead RMSE ≤ 10 mm
+/// (measured 0.5–1.8 mm, and 1.8–4.8 mm further off), no answered distance more than 20 mm off
+/// (worst 4.9 mm, and 17.2 mm further off: a frame answers the edge ahead only where four
+/// standard errors of its fit and what a bow the levelling could not rule out would do there
+/// come within 20 mm). The edge ahead is answered in at least 17 of 20 frames near it (17–20;
+/// on a sagging plate none, before the floor beyond the step was fitted), further off where it
+/// can be (6–20 of 20).
 ///
 /// The followed edge is shorter here, so the parallel distance and the skew are looser than
-/// 1.4 m off (parallel RMSE 0.24–1.41 mm, held to 1.5), and each frame says how loose: over
-/// each case's 160 frames, the RMS of the errors over their standard errors is 0.76–1.16 for
-/// the parallel distance and 1.03–1.18 for the skew, held to 1.3, and none over 6 (measured
-/// 5.2).
+/// 1.4 m off (parallel RMSE 0.23–1.28 mm, held to 1.5), and each frame says how loose: over
+/// each case's 160 frames, the RMS of the errors over their standard errors is 0.77–1.13 for
+/// the parallel distance and 0.99–1.14 for the skew, held to 1.3, and none over 6 (measured
+/// 3.9).
 fn meets_targets_near_the_edge_ahead(
     what: &str,
     scene: &Scene,
@@ -142,38 +142,29 @@ fn meets_targets_near_the_edge_ahead(
     side: EdgeSide,
 ) {
     let mut rig = Rig::new(*scene, *p, side);
-    let (edge, offset) = match side {
-        EdgeSide::Right => (PlateEdge::South, 0.2),
-        EdgeSide::Left => (PlateEdge::North, scene.width - 0.2),
-    };
+    let k = Intrinsics::D435_848X480;
     let mut ratios = Vec::new();
     // Where the leg stops on it, and further off, where a frame answers it only when the most
     // it could be off is within 20 mm.
-    for (near, far, fewest) in [(0.45, 1.0, 17), (1.0, 1.4, 0)] {
+    for ((ahead, spread), fewest) in [((0.725, 0.275), 17), ((1.2, 0.2), 0)] {
+        let (near, far) = (ahead - spread, ahead + spread);
         for seed in SEEDS {
             for tracked in [false, true] {
                 let mut loc = DepthEdge::new(Config {
                     edge_bleed: bleed,
                     ..Config::default()
                 });
-                let mut rng = Rng::new(seed);
                 let (mut e, mut answered_ahead) = (Errors::default(), 0);
-                for _ in 0..20 {
-                    let ahead = rng.range(near, far);
-                    let pose = Pose2::new(
-                        scene.length - ahead,
-                        offset + rng.range(-0.02, 0.02),
-                        rng.range(-2.0, 2.0).to_radians(),
-                    );
-                    let (pitch, roll) = (rng.range(-1.0, 1.0), rng.range(-0.5, 0.5));
-                    rig.mount = tilted(&nominal_mount(), pitch.to_radians(), roll.to_radians());
-                    let t = truth(scene, &pose, edge, Travel::East);
+                let nominal = nominal_mount();
+                for pl in placements_ahead(scene, &nominal, k, side, seed, 20, (ahead, spread)) {
+                    let t = pl.truth;
+                    rig.mount = pl.shot.mount;
                     let previous = tracked.then_some((
                         t.parallel_distance,
                         t.skew,
                         Some(t.perpendicular_distance),
                     ));
-                    let est = rig.localize(&mut loc, pose, None, previous);
+                    let est = rig.localize(&mut loc, pl.shot.pose, None, previous);
                     if let Localization::Estimate(est) = &est {
                         let q = &est.quality;
                         ratios.push((
@@ -186,7 +177,7 @@ fn meets_targets_near_the_edge_ahead(
                 }
                 let (par, ahead) = (rmse(&e.parallel) * 1e3, rmse(&e.perpendicular) * 1e3);
                 let line = format!(
-                    "{what} ({side}, seed {seed}, {}, {near}–{far} m): edge ahead {ahead:.1} mm in \
+                    "{what} ({side}, seed {seed}, {}, {near:.2}–{far:.2} m): edge ahead {ahead:.1} mm in \
                  {answered_ahead} of 20, parallel {par:.2} mm, worst {:.1} mm",
                     if tracked { "tracking" } else { "searching" },
                     e.worst_reported * 1e3

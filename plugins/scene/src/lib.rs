@@ -14,7 +14,9 @@ pub mod render;
 pub mod rng;
 
 pub use profile::{PROFILES, Profile, Stereo};
-pub use protocol::{Placement, each_frame, paper_plate, placements, reference_mount};
+pub use protocol::{
+    Placement, each_frame, paper_plate, placements, placements_ahead, reference_mount,
+};
 pub use render::Renderer;
 pub use rng::Rng;
 

@@ -46,6 +46,19 @@ pub fn placements(
     seed: u64,
     n: usize,
 ) -> Vec<Placement> {
+    placements_ahead(scene, mount, intrinsics, side, seed, n, (1.4, 0.02))
+}
+
+/// [`placements`] `ahead.0` ± `ahead.1` m from the edge ahead instead of 1400 ± 20 mm.
+pub fn placements_ahead(
+    scene: &Scene,
+    mount: &CameraMount,
+    intrinsics: Intrinsics,
+    side: EdgeSide,
+    seed: u64,
+    n: usize,
+    (ahead, spread): (f64, f64),
+) -> Vec<Placement> {
     let mut rng = Rng::new(seed);
     let (edge, offset_y) = match side {
         EdgeSide::Right => (PlateEdge::South, 0.2),
@@ -54,7 +67,7 @@ pub fn placements(
     (0..n)
         .map(|_| {
             let pose = Pose2::new(
-                scene.length - 1.4 + rng.range(-0.02, 0.02),
+                scene.length - ahead + rng.range(-spread, spread),
                 offset_y + rng.range(-0.02, 0.02),
                 rng.range(-2.0, 2.0).to_radians(),
             );
