@@ -8,7 +8,7 @@ use planner_mission::file::FusionMode;
 use std::process::Command;
 
 fn work(name: &str) -> std::path::PathBuf {
-    crate::common::base().join(format!("eval-{name}"))
+    crate::common::scratch("eval", name)
 }
 
 #[test]

@@ -14,8 +14,7 @@ fn planner(args: &[&str]) -> Output {
 }
 
 fn dir(name: &str) -> PathBuf {
-    let d = crate::common::base().join(format!("localize-{name}"));
-    let _ = std::fs::remove_dir_all(&d);
+    let d = crate::common::scratch("localize", name);
     std::fs::create_dir_all(&d).unwrap();
     d
 }

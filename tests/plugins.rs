@@ -143,9 +143,7 @@ fn example_mission(localization: &str, name: &str) -> PathBuf {
 
 /// A fresh run folder for the test run `name`.
 fn run_dir(name: &str) -> PathBuf {
-    let out = crate::common::base().join(format!("plugin-run-{name}"));
-    let _ = std::fs::remove_dir_all(&out);
-    out
+    crate::common::scratch("plugin-run", name)
 }
 
 fn run(mission: &Path, name: &str) -> (std::process::Output, Value) {
@@ -502,8 +500,7 @@ fn plugins_list_and_info_show_built_ins_and_libraries() {
 fn a_frame_source_plugin_replays_frames_exactly() {
     use planner_plugin_host::LibFrameSource;
     use planner_sdk::FrameSource;
-    let dir = crate::common::base().join("plugin-frames");
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = crate::common::scratch("plugin", "frames");
     let o = Command::new(env!("CARGO_BIN_EXE_planner"))
         .args(["render", "--out", dir.to_str().unwrap(), "--count", "3"])
         .output()
@@ -563,8 +560,7 @@ fn a_frame_source_plugin_replays_frames_exactly() {
 
 #[test]
 fn plugins_new_writes_a_skeleton_that_builds_and_loads() {
-    let dir = crate::common::base().join("skeleton");
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = crate::common::scratch("plugin", "skeleton");
     let o = Command::new(env!("CARGO_BIN_EXE_planner"))
         .args([
             "plugins",

@@ -61,10 +61,55 @@ fn sweep(tmp: &Path) {
 }
 
 /// A fresh path for this test process, named after `group` and `name` (removed if it exists).
+/// It is removed again when the thread that asked for it ends, unless that thread panicked: a
+/// passing test leaves nothing behind (whole runs are hundreds of MB each, and the suite must fit
+/// a machine with little disk), a failing one leaves what it wrote to be looked at.
 pub fn scratch(group: &str, name: &str) -> PathBuf {
     let d = base().join(format!("{group}-{name}"));
     let _ = std::fs::remove_dir_all(&d);
+    kept_while_failing(&d);
     d
+}
+
+/// What one thread asked `scratch` for, and whether that thread panicked.
+#[derive(Default)]
+struct Made {
+    paths: std::cell::RefCell<Vec<PathBuf>>,
+    panicked: std::cell::Cell<bool>,
+}
+
+impl Drop for Made {
+    fn drop(&mut self) {
+        if self.panicked.get() {
+            return;
+        }
+        for p in self.paths.take() {
+            if p.is_dir() {
+                let _ = std::fs::remove_dir_all(&p);
+            } else {
+                let _ = std::fs::remove_file(&p);
+            }
+        }
+    }
+}
+
+thread_local! {
+    static MADE: Made = Made::default();
+}
+
+/// Registers `path` for removal when this thread ends well. The test harness runs each test on
+/// a thread of its own and joins it; a panic anywhere on the thread (an assertion, an unwrap)
+/// marks it failed first, and keeps all it asked for.
+fn kept_while_failing(path: &Path) {
+    static HOOKED: std::sync::Once = std::sync::Once::new();
+    HOOKED.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            let _ = MADE.try_with(|m| m.panicked.set(true));
+            previous(info)
+        }));
+    });
+    let _ = MADE.try_with(|m| m.paths.borrow_mut().push(path.to_path_buf()));
 }
 
 /// `planner run MISSION --out OUT --quiet`.
