@@ -40,6 +40,10 @@ fn scratch_is_kept_only_for_failures() {
     .join();
     assert!(panicked.is_err());
     assert!(!passed.exists(), "{} was left behind", passed.display());
-    assert!(failed.join("record").exists(), "{} was removed", failed.display());
+    assert!(
+        failed.join("record").exists(),
+        "{} was removed",
+        failed.display()
+    );
     std::fs::remove_dir_all(&failed).unwrap();
 }
