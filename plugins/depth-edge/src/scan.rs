@@ -292,32 +292,36 @@ pub fn step_scan(
     buf: &mut Vec<(u32, f64)>,
 ) -> Option<(f64, f64)> {
     let t = lv.thickness;
-    buf.clear();
     let line = Line::new(lv, data, width, start, step, n);
     seen.pixels += line.len;
+    // Written in place rather than pushed: this loop is most of the scan's time, and a push's
+    // check for room (and its call to grow) kept the buffer's address from staying in a
+    // register. The `m` samples with depth go to the front, in order (m ≤ i).
+    buf.clear();
+    buf.resize(line.len, (0, 0.0));
+    let (mut m, mut s1, mut s2) = (0, 0.0, 0.0);
     for i in 0..line.len {
         let (raw, d) = line.at(i);
         let z = raw as f64 * lv.k.depth_scale;
         if raw == 0 || z > lv.max_range {
-            seen.missing += 1;
             continue;
         }
-        let dz = lv.height(&d, z);
         // Clamp so that reflections and objects weigh no more than a wrong level would.
-        buf.push((i as u32, dz.clamp(-DEEPEST_FLOOR * t, 0.5 * t)));
+        let dz = lv.height(&d, z).clamp(-DEEPEST_FLOOR * t, 0.5 * t);
+        s1 += dz;
+        s2 += dz * dz;
+        buf[m] = (i as u32, dz);
+        m += 1;
     }
-    let m = buf.len();
+    buf.truncate(m);
+    seen.missing += line.len - m;
     if m < 2 * MIN_SIDE {
         return None;
     }
     // The floor's level is fitted too, between one thickness below the top and the deepest
     // (a least-squares level held to an interval is its mean clamped to it): where a bowed
     // plate lies on its middle its ends stand off the floor, as a plate on dunnage does.
-    let (mut n_floor, mut s1, mut s2) = (m as f64, 0.0, 0.0);
-    for &(_, dz) in buf.iter() {
-        s1 += dz;
-        s2 += dz * dz;
-    }
+    let mut n_floor = m as f64;
     let mut plate_ss = 0.0;
     let mut best: Option<(f64, usize)> = None;
     for (k, &(_, dz)) in buf.iter().enumerate() {
