@@ -296,9 +296,11 @@ pub fn step_scan(
     seen.pixels += line.len;
     // Written in place rather than pushed: this loop is most of the scan's time, and a push's
     // check for room (and its call to grow) kept the buffer's address from staying in a
-    // register. The `m` samples with depth go to the front, in order (m ≤ i).
-    buf.clear();
-    buf.resize(line.len, (0, 0.0));
+    // register. The `m` samples with depth go to the front, in order (m ≤ i); the buffer is
+    // only lengthened where the last line left it short, not filled afresh for each.
+    if buf.len() < line.len {
+        buf.resize(line.len, (0, 0.0));
+    }
     let (mut m, mut s1, mut s2) = (0, 0.0, 0.0);
     for i in 0..line.len {
         let (raw, d) = line.at(i);
