@@ -735,10 +735,10 @@ mod tests {
     }
 
     /// Where the top truly lies against the levelled model, 0.5–2 m ahead on the axis, is within
-    /// `top_doubt` (and 0.3 mm for the plane's own fit), the bow found or not: plates 2 m long, bowed up or sagging 3, 5 and 8 mm, through
-    /// frames of the calibrated camera. And the doubt is not idle: 1.5 m ahead and more, a frame
-    /// comes within half of it (measured 0.83), and a flat plate's is about the least bow
-    /// modelled.
+    /// `top_doubt` (and 0.3 mm for the plane's own fit), the bow found or not: plates 2 m long,
+    /// bowed up or sagging 3, 5 and 8 mm, through frames of the calibrated camera. And the
+    /// doubt is not idle: 1.5 m ahead and more, a frame comes within half of it (measured
+    /// 0.83), and a flat plate's is about the least bow modelled.
     #[test]
     fn the_top_lies_within_its_doubt_of_the_levelled_model() {
         let k = Intrinsics::D435_848X480;
@@ -751,7 +751,8 @@ mod tests {
                 bow,
                 ..Scene::flat(2.0, 1.0, 0.012)
             };
-            let q = 4.0 * bow / 4.0;
+            // The top's curvature, as the renderer bows it: `bow` at the middle of the length.
+            let q = 4.0 * bow / (scene.length * scene.length);
             for seed in 0..20u64 {
                 let pose = Pose2::new(0.4 + 0.01 * seed as f64, 0.5, 0.0);
                 let shot = Shot {

@@ -143,6 +143,7 @@ fn meets_targets_near_the_edge_ahead(
 ) {
     let mut rig = Rig::new(*scene, *p, side);
     let k = Intrinsics::D435_848X480;
+    let nominal = nominal_mount();
     let mut ratios = Vec::new();
     // Where the leg stops on it, and further off, where a frame answers it only when the most
     // it could be off is within 20 mm.
@@ -155,7 +156,6 @@ fn meets_targets_near_the_edge_ahead(
                     ..Config::default()
                 });
                 let (mut e, mut answered_ahead) = (Errors::default(), 0);
-                let nominal = nominal_mount();
                 for pl in placements_ahead(scene, &nominal, k, side, seed, 20, (ahead, spread)) {
                     let t = pl.truth;
                     rig.mount = pl.shot.mount;
@@ -175,16 +175,17 @@ fn meets_targets_near_the_edge_ahead(
                     }
                     e.add(&est, &t);
                 }
-                let (par, ahead) = (rmse(&e.parallel) * 1e3, rmse(&e.perpendicular) * 1e3);
+                let (par, ahead_rmse) = (rmse(&e.parallel) * 1e3, rmse(&e.perpendicular) * 1e3);
                 let line = format!(
-                    "{what} ({side}, seed {seed}, {}, {near:.2}–{far:.2} m): edge ahead {ahead:.1} mm in \
-                 {answered_ahead} of 20, parallel {par:.2} mm, worst {:.1} mm",
+                    "{what} ({side}, seed {seed}, {}, {near:.2}–{far:.2} m): edge ahead \
+                     {ahead_rmse:.1} mm in {answered_ahead} of 20, parallel {par:.2} mm, worst \
+                     {:.1} mm",
                     if tracked { "tracking" } else { "searching" },
                     e.worst_reported * 1e3
                 );
                 println!("{line}");
                 assert!(answered_ahead >= fewest, "{line}");
-                assert!(ahead <= 10.0, "{line}");
+                assert!(ahead_rmse <= 10.0, "{line}");
                 assert!(e.worst_reported <= 0.020, "{line}");
                 assert!(par <= 1.5, "{line}");
             }
